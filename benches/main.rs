@@ -1,0 +1,2 @@
+//! The one criterion bench binary: one group per family.
+fn main() {}

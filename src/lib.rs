@@ -1,0 +1,22 @@
+//! monodepth-repro: a bit-deterministic reproducibility harness for Kim & Kim (2021),
+//! *Revisiting Self-Supervised Monocular Depth Estimation*.
+//!
+//! # Map: paper section -> module
+//! | paper | module | what |
+//! |---|---|---|
+//! | 3.1 depth representations (eqs. 1-3) | [`ops::depth_repr`] | scaled disparity, disparity, softplus, variance loss |
+//! | 4 evaluation (Eigen protocol) | [`ops::metrics`], [`eval`] | mask, Garg crop, median scaling, seven metrics |
+//! | - | [`conformance`] | the golden-file contract (v1), registry, check and verify |
+//! | - | [`determinism`] | ChaCha8 streams, tensor checksums, manifests |
+//!
+//! Dependencies point one way: `ops` <- `eval` and `conformance`; nothing depends on the binary.
+
+pub mod backend;
+pub mod conformance;
+pub mod determinism;
+pub mod error;
+pub mod eval;
+pub mod host;
+pub mod ops;
+
+pub use error::{Error, Result};
