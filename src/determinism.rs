@@ -104,7 +104,7 @@ pub fn tensor_checksum<const D: usize>(tensor: &Tensor<D>) -> String {
     let data = tensor
         .to_data()
         .convert::<f32>()
-        .to_vec::<f32>()
+        .try_to_vec::<f32>()
         .expect("tensor_checksum: a float tensor converts to f32");
     checksum_f32(&shape, &data)
 }

@@ -54,7 +54,7 @@ impl HostTensor {
         let data = tensor
             .into_data()
             .convert::<f32>()
-            .to_vec::<f32>()
+            .try_to_vec::<f32>()
             .expect("HostTensor::from_tensor: a float tensor converts to f32");
         HostTensor { shape, data }
     }

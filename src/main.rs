@@ -1,1 +1,127 @@
-fn main() {}
+//! The `monodepth-repro` command line.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use monodepth_repro::backend;
+use monodepth_repro::conformance::registry::{FAMILIES, check_family};
+use monodepth_repro::conformance::{check, table, verify, write};
+
+/// Bit-deterministic reproduction harness for Kim & Kim (2021), "Revisiting Self-Supervised
+/// Monocular Depth Estimation".
+#[derive(Parser)]
+#[command(name = "monodepth-repro", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Write or check the golden files of the conformance suite.
+    Goldens {
+        #[command(subcommand)]
+        action: GoldensAction,
+    },
+    /// Check another implementation's output files (golden format, same case ids) against
+    /// the reference goldens. Exit code 0 only when every case passes.
+    Verify {
+        /// Directory of the other implementation's `<family>.json` files.
+        dir: PathBuf,
+        /// Directory of the reference goldens.
+        #[arg(long, default_value = "fixtures/goldens")]
+        reference: PathBuf,
+        /// Only this family.
+        #[arg(long)]
+        family: Option<String>,
+        /// Only this function id.
+        #[arg(long)]
+        function: Option<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum GoldensAction {
+    /// Compute every golden case with this crate and write `<dir>/<family>.json`.
+    Write {
+        /// Only this family.
+        #[arg(long)]
+        family: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "fixtures/goldens")]
+        dir: PathBuf,
+    },
+    /// Run this crate on every golden case and print the conformance table.
+    Check {
+        /// Only this family.
+        #[arg(long)]
+        family: Option<String>,
+        /// Directory of the goldens.
+        #[arg(long, default_value = "fixtures/goldens")]
+        dir: PathBuf,
+    },
+}
+
+fn families(family: &Option<String>) -> anyhow::Result<Vec<&'static str>> {
+    match family {
+        None => Ok(FAMILIES.to_vec()),
+        Some(f) => {
+            check_family(f)?;
+            Ok(FAMILIES.iter().copied().filter(|x| x == f).collect())
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Goldens { action: GoldensAction::Write { family, dir } } => {
+            let device = backend::default_device();
+            for family in families(&family)? {
+                match write::generate_family(family, &device)? {
+                    Some(file) => {
+                        let path = write::write_file(&file, &dir)?;
+                        println!("wrote {} ({} cases)", path.display(), file.cases.len());
+                    }
+                    None => {
+                        println!("skipped {family}: no function of this family is implemented yet")
+                    }
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Goldens { action: GoldensAction::Check { family, dir } } => {
+            let mut all_passed = true;
+            for (name, device) in backend::golden_backends() {
+                let reports = check::check_dir(&dir, &families(&family)?, &device)
+                    .with_context(|| format!("checking the goldens in {}", dir.display()))?;
+                println!("backend {name}: goldens in {}\n", dir.display());
+                println!("{}", table::render(&reports, &[], &[], 20));
+                all_passed &= reports.iter().all(|r| r.passed());
+            }
+            Ok(if all_passed { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+        }
+        Command::Verify { dir, reference, family, function } => {
+            let filter = verify::Filter { family, function };
+            let report = verify::verify(&dir, &reference, &filter)?;
+            println!(
+                "{} against the reference goldens in {}\n",
+                dir.display(),
+                reference.display()
+            );
+            println!("{}", table::render(&report.cases, &report.missing, &report.unknown, 20));
+            Ok(if report.all_passed() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,1 +1,8 @@
 //! The one integration-test binary: each area is a module.
+
+mod common;
+mod conformance;
+mod depth_repr;
+mod determinism;
+mod eval;
+mod metrics;

@@ -1,0 +1,38 @@
+//! The golden cases and the adapters from case data to the pure functions, one file per
+//! family. Adapters validate everything read from a file (shapes, channel counts, value
+//! ranges the contract requires) and return the crate's error before any tensor function
+//! could panic.
+
+use super::registry::{FunctionSpec, Outputs};
+use crate::determinism::{self, SeedRng};
+use crate::host::HostTensor;
+
+pub mod depth_repr;
+pub mod metrics;
+
+/// The seed of every random golden input; it is stated in each random case's id.
+pub const GOLDEN_SEED: u64 = 2021;
+
+/// The registered functions of `family` (empty for a family not implemented yet).
+pub fn functions(family: &str) -> Vec<FunctionSpec> {
+    match family {
+        "depth_repr" => depth_repr::functions(),
+        "metrics" => metrics::functions(),
+        _ => Vec::new(),
+    }
+}
+
+/// The RNG of one random case: stream `goldens/<function>/<case>` of [`GOLDEN_SEED`].
+pub(crate) fn case_rng(function: &str, case: &str) -> SeedRng {
+    determinism::rng(GOLDEN_SEED, &format!("goldens/{function}/{case}"), 0)
+}
+
+/// A random case's name: `random-seed<GOLDEN_SEED>-<shape tag>`.
+pub(crate) fn random_name(tag: &str) -> String {
+    format!("random-seed{GOLDEN_SEED}-{tag}")
+}
+
+/// Builds an output map from `(name, tensor)` pairs.
+pub(crate) fn outputs<const N: usize>(pairs: [(&str, HostTensor); N]) -> Outputs {
+    pairs.into_iter().map(|(name, tensor)| (name.to_string(), tensor)).collect()
+}

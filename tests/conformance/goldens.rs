@@ -1,0 +1,100 @@
+//! Every committed golden passes on every active backend, and writing is reproducible.
+
+use monodepth_repro::backend;
+use monodepth_repro::conformance::format::GoldenFile;
+use monodepth_repro::conformance::registry::{FAMILIES, all_functions};
+use monodepth_repro::conformance::{check, table, write};
+
+use crate::common::goldens_dir;
+
+#[test]
+fn every_golden_case_passes_on_every_backend() {
+    for (name, device) in backend::golden_backends() {
+        let reports =
+            check::check_dir(&goldens_dir(), &FAMILIES, &device).expect("goldens read and run");
+        assert!(!reports.is_empty());
+        let failed: Vec<_> = reports.iter().filter(|r| !r.passed()).collect();
+        assert!(failed.is_empty(), "backend {name}:\n{}", table::render(&reports, &[], &[], 50));
+    }
+}
+
+#[test]
+fn every_registered_function_has_a_golden_file_entry() {
+    let device = backend::default_device();
+    for family in FAMILIES {
+        let Some(generated) = write::generate_family(family, &device).unwrap() else { continue };
+        let committed = GoldenFile::read(&goldens_dir().join(format!("{family}.json")))
+            .unwrap_or_else(|e| {
+                panic!("{family} has functions but its golden file does not read: {e}")
+            });
+        let ids = |file: &GoldenFile| file.cases.iter().map(|c| c.id.clone()).collect::<Vec<_>>();
+        assert_eq!(
+            ids(&committed),
+            ids(&generated),
+            "{family}: the committed cases differ from the registry's; run `goldens write`"
+        );
+        // Inputs are drawn on the host from ChaCha8 and must match to the bit.
+        for (a, b) in committed.cases.iter().zip(&generated.cases) {
+            assert_eq!(a.inputs, b.inputs, "{}: inputs differ", a.id);
+            assert_eq!(a.params, b.params, "{}: params differ", a.id);
+        }
+    }
+    for spec in all_functions() {
+        assert!(FAMILIES.contains(&spec.family), "{} has unknown family {}", spec.id, spec.family);
+    }
+}
+
+#[test]
+fn writing_twice_gives_identical_bytes_that_read_back_to_the_same_file() {
+    let device = backend::default_device();
+    let dir = tempfile::tempdir().unwrap();
+    for family in FAMILIES {
+        let Some(first) = write::generate_family(family, &device).unwrap() else { continue };
+        let second = write::generate_family(family, &device).unwrap().unwrap();
+        assert_eq!(first.to_json(), second.to_json(), "{family}");
+        let path = write::write_file(&first, dir.path()).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(bytes, first.to_json().into_bytes());
+        assert_eq!(
+            GoldenFile::read(&path).unwrap(),
+            first,
+            "{family}: written file reads back differently"
+        );
+    }
+}
+
+#[test]
+fn number_formatting_reads_back_exactly() {
+    use monodepth_repro::conformance::json_text::number_f32;
+    let samples = [
+        0.1f32,
+        1.0 / 3.0,
+        1e-10,
+        3.4e38,
+        f32::MIN_POSITIVE,
+        1.4e-45,
+        -0.0,
+        123456.79,
+        0.009999999776,
+    ];
+    for v in samples {
+        let text = number_f32(v);
+        assert_eq!((text.parse::<f64>().unwrap() as f32).to_bits(), v.to_bits(), "{v} -> {text}");
+    }
+    let mut rng = monodepth_repro::determinism::rng(0, "number-format", 0);
+    for _ in 0..20_000 {
+        let v = f32::from_bits(rand_bits(&mut rng));
+        if v.is_finite() {
+            let text = number_f32(v);
+            assert_eq!(
+                (text.parse::<f64>().unwrap() as f32).to_bits(),
+                v.to_bits(),
+                "{v:e} -> {text}"
+            );
+        }
+    }
+}
+
+fn rand_bits(rng: &mut monodepth_repro::determinism::SeedRng) -> u32 {
+    (monodepth_repro::determinism::uniform_f64(rng) * u32::MAX as f64) as u32
+}
