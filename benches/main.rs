@@ -1,2 +1,7 @@
-//! The one criterion bench binary: one group per family.
-fn main() {}
+//! The one criterion bench binary: one group per family. Benches are not tests: nothing
+//! here asserts a time.
+
+mod depth_repr;
+mod metrics;
+
+criterion::criterion_main!(depth_repr::benches, metrics::benches);
