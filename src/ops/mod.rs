@@ -8,5 +8,6 @@
 
 mod check;
 pub mod depth_repr;
+pub mod geometry;
 pub mod metrics;
 pub mod reduce;

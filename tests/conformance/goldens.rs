@@ -66,17 +66,8 @@ fn writing_twice_gives_identical_bytes_that_read_back_to_the_same_file() {
 #[test]
 fn number_formatting_reads_back_exactly() {
     use monodepth_repro::conformance::json_text::number_f32;
-    let samples = [
-        0.1f32,
-        1.0 / 3.0,
-        1e-10,
-        3.4e38,
-        f32::MIN_POSITIVE,
-        1.4e-45,
-        -0.0,
-        123456.79,
-        0.009999999776,
-    ];
+    let samples =
+        [0.1f32, 1.0 / 3.0, 1e-10, 3.4e38, f32::MIN_POSITIVE, 1.4e-45, -0.0, 123456.79, 0.01];
     for v in samples {
         let text = number_f32(v);
         assert_eq!((text.parse::<f64>().unwrap() as f32).to_bits(), v.to_bits(), "{v} -> {text}");
