@@ -5,7 +5,9 @@
 //! | paper | module | what |
 //! |---|---|---|
 //! | 3.1 depth representations (eqs. 1-3) | [`ops::depth_repr`] | scaled disparity, disparity, softplus, variance loss |
+//! | 3.2-3.4 geometry and warping | [`ops::geometry`] | rotations, transforms, projection, sampling, inverse warp |
 //! | 4 evaluation (Eigen protocol) | [`ops::metrics`], [`eval`] | mask, Garg crop, median scaling, seven metrics |
+//! | 5, Tables 2-3 | [`experiment`] | the paper's experiment rows as data |
 //! | - | [`conformance`] | the golden-file contract (v1), registry, check and verify |
 //! | - | [`determinism`] | ChaCha8 streams, tensor checksums, manifests |
 //!
@@ -16,6 +18,7 @@ pub mod conformance;
 pub mod determinism;
 pub mod error;
 pub mod eval;
+pub mod experiment;
 pub mod host;
 pub mod ops;
 

@@ -5,5 +5,6 @@ mod conformance;
 mod depth_repr;
 mod determinism;
 mod eval;
+mod experiment;
 mod geometry;
 mod metrics;
