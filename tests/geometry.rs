@@ -237,7 +237,7 @@ fn inverse_warp_gradients_match_f64_finite_differences() {
         );
         let out = warp_loss(src, make3(&inputs[0]), make3(&inputs[1]), dep);
         assert_eq!(out.dtype(), DType::F64, "the finite differences must run in f64");
-        out.into_data().convert::<f64>().to_vec::<f64>().unwrap()[0]
+        out.into_data().convert::<f64>().try_to_vec::<f64>().unwrap()[0]
     };
     let base = [f64s(&axisangle), f64s(&translation), f64s(&depth)];
     for (group, name) in ["axisangle", "translation", "depth"].iter().enumerate() {
