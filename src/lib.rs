@@ -13,6 +13,7 @@
 
 pub mod backend;
 pub mod conformance;
+pub mod data;
 pub mod determinism;
 pub mod error;
 pub mod eval;

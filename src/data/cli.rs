@@ -1,0 +1,108 @@
+//! The `data` subcommand: `generate`, `verify` and `preview`.
+
+use std::path::PathBuf;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::data::generate::generate;
+use crate::data::profile::{DEFAULT_SEED, Profile, parse_resolution};
+use crate::error::Result;
+
+/// `monodepth-repro data <command>`.
+#[derive(Debug, clap::Subcommand)]
+pub enum DataCommand {
+    /// Render a synthetic KITTI-format dataset.
+    Generate {
+        /// Preset.
+        #[arg(long, value_enum, default_value = "smoke")]
+        profile: Profile,
+        /// Output directory (must not exist, or be empty).
+        #[arg(long)]
+        out: PathBuf,
+        /// Dataset seed.
+        #[arg(long, default_value_t = DEFAULT_SEED)]
+        seed: u64,
+        /// RGB resolution WIDTHxHEIGHT (multiples of 32); ground truth is twice that.
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+    },
+    /// Check every file of a dataset against its manifest.json.
+    Verify {
+        /// Dataset root.
+        dir: PathBuf,
+    },
+    /// Write a few RGB frames, colour-mapped depths and moving-object masks as PNGs.
+    Preview {
+        /// Preset.
+        #[arg(long, value_enum, default_value = "smoke")]
+        profile: Profile,
+        /// Output directory for the PNGs.
+        #[arg(long)]
+        out: PathBuf,
+        /// Dataset seed.
+        #[arg(long, default_value_t = DEFAULT_SEED)]
+        seed: u64,
+        /// RGB resolution WIDTHxHEIGHT.
+        #[arg(long, value_parser = parse_resolution)]
+        resolution: Option<(u32, u32)>,
+        /// Number of drives to preview (one frame each).
+        #[arg(long, default_value_t = 4)]
+        count: usize,
+        /// Frame index to show of each drive.
+        #[arg(long, default_value_t = 5)]
+        frame: u32,
+    },
+}
+
+/// Runs a `data` command; progress goes to stderr, results to stdout.
+pub fn run(cmd: DataCommand) -> Result<()> {
+    match cmd {
+        DataCommand::Generate { profile, out, seed, resolution } => {
+            let spec = profile.spec(seed, resolution)?;
+            let bar = ProgressBar::new(spec.frame_count() as u64);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{msg} [{bar:40}] {pos}/{len} frames, {elapsed} (eta {eta})",
+                )
+                .expect("a valid template")
+                .progress_chars("=> "),
+            );
+            bar.set_message(format!("rendering {}", profile.name()));
+            let start = std::time::Instant::now();
+            let report = generate(&spec, &out, &|| bar.inc(1));
+            bar.finish_and_clear();
+            let report = report?;
+            println!(
+                "wrote {} ({} frames at {}x{}, ground truth {}x{}) in {:.1} s",
+                report.root.display(),
+                report.frames,
+                spec.width,
+                spec.height,
+                spec.gt_width(),
+                spec.gt_height(),
+                start.elapsed().as_secs_f64()
+            );
+            for (split, n) in &report.split_sizes {
+                println!("  {}: {n} targets", split.name());
+            }
+            println!(
+                "  manifest: {} files, sha256 {}",
+                report.manifest.entries.len(),
+                report.manifest_sha256
+            );
+            Ok(())
+        }
+        DataCommand::Verify { dir } => {
+            let n = crate::data::manifest::verify(&dir)?;
+            println!("{}: all {n} files match manifest.json", dir.display());
+            Ok(())
+        }
+        DataCommand::Preview { profile, out, seed, resolution, count, frame } => {
+            let spec = profile.spec(seed, resolution)?;
+            for path in crate::data::preview::write_previews(&spec, &out, count, frame)? {
+                println!("{}", path.display());
+            }
+            Ok(())
+        }
+    }
+}
