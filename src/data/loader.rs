@@ -186,11 +186,11 @@ impl KittiDataset {
         let mut calibrations = BTreeMap::new();
         for entry in &entries {
             let date = date_of(&entry.folder).to_string();
-            if !calibrations.contains_key(&date) {
+            if let std::collections::btree_map::Entry::Vacant(slot) = calibrations.entry(date) {
                 let calib = Calibration::read(&layout::date_dir(root, &entry.folder))?;
                 calib.image_size(entry.side.camera())?;
                 calib.velo_to_image(entry.side.camera())?;
-                calibrations.insert(date, calib);
+                slot.insert(calib);
             }
             for &offset in options.frames.offsets() {
                 let frame = entry.frame as i64 + offset;

@@ -62,7 +62,7 @@ impl Profile {
                 let events = SequenceEvents {
                     static_stretch: index % 3 == 1,
                     exposure_changes: index % 4 == 2,
-                    camera_velocity_car: index % 2 == 0,
+                    camera_velocity_car: index.is_multiple_of(2),
                 };
                 sequences.push(SequenceSpec { index, split, frames, events });
             }

@@ -370,8 +370,8 @@ pub fn render_frame(
                     // Sample (2u + a - 1, 2v + b - 1) sits at grid index (2u + a, 2v + b).
                     let s = &grid[(2 * v + b) * gw + 2 * u + a];
                     let weight = wa * wb;
-                    for ch in 0..3 {
-                        c[ch] += weight * s.colour[ch];
+                    for (acc, value) in c.iter_mut().zip(s.colour) {
+                        *acc += weight * value;
                     }
                     any_moving |= s.moving;
                 }

@@ -12,7 +12,7 @@
 //! the three lanes: oncoming traffic, faster cars overtaking the camera, and (in some drives)
 //! one car ahead of the camera moving with exactly the camera's velocity.
 
-use crate::data::camera::{CAMERA_LANE_X, CameraPath};
+use crate::data::camera::CameraPath;
 use crate::data::math::Vec3;
 use crate::data::spec::SequenceSpec;
 use crate::determinism::{SeedRng, rng, uniform_f64};
@@ -331,7 +331,6 @@ pub fn build_scene(seed: u64, seq: &SequenceSpec) -> Scene {
         let x0 = camera.pose(0).translation.x;
         push_car(&mut objects, &mut r, x0, ahead, Motion::WithCamera);
     }
-    debug_assert!(CAMERA_LANE_X > 0.0);
     let ground_seed = texture_seed(&mut r);
     Scene { camera, objects, ground_seed, sky_seed: texture_seed(&mut r) }
 }
