@@ -1,2 +1,5 @@
 //! The one criterion bench binary: one group per family.
-fn main() {}
+
+mod data;
+
+criterion::criterion_main!(data::benches);
