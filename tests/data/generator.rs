@@ -8,10 +8,11 @@ use monodepth_repro::data::kitti_format::{
 };
 use monodepth_repro::data::layout::{self, Side};
 use monodepth_repro::data::manifest;
+use monodepth_repro::data::math::Pose;
 use monodepth_repro::data::profile::{DEFAULT_SEED, Profile};
 use monodepth_repro::data::render::render_frame;
 use monodepth_repro::data::scene::build_scene;
-use monodepth_repro::data::truth::frame_truth;
+use monodepth_repro::data::truth::{FrameTruth, frame_truth};
 use monodepth_repro::determinism::checksum_bytes;
 
 use super::{scratch, smoke, with_snapshots};
@@ -153,18 +154,14 @@ fn frame_truth_matches_the_dataset_and_the_camera_moves_forward() {
     assert!(exposed);
 }
 
-/// Warps frame t+-1 into frame t with the exact depth and pose (with this test's own f64
-/// projection, not the crate's warp) and checks the photometric error on static pixels.
-#[test]
-fn exact_depth_and_pose_reproduce_the_target_on_static_pixels() {
-    let spec = Profile::Smoke.spec(DEFAULT_SEED, Some((224, 64))).unwrap();
-    let truth = frame_truth(&spec, 0, 4).unwrap();
-    assert!(!truth.has_exposure_change());
+/// Photometric L1 errors of warping frames t-1 and t+1 into frame t with the exact depth and
+/// the given target-to-source transforms (this test's own f64 projection and bilinear
+/// sampling, not the crate's warp), over static pixels up to 60 m that land inside the source.
+fn warp_errors(truth: &FrameTruth, transforms: [Pose; 2]) -> Vec<f64> {
     let k = truth.intrinsics;
     let (w, h) = (k.width as usize, k.height as usize);
     let mut errors = Vec::new();
-    for (offset, source) in [(-1, &truth.rgb[0]), (1, &truth.rgb[2])] {
-        let t = truth.target_to_source(offset);
+    for (t, source) in transforms.iter().zip([&truth.rgb[0], &truth.rgb[2]]) {
         for v in 0..h {
             for u in 0..w {
                 let d = truth.depth[v * w + u] as f64;
@@ -173,7 +170,12 @@ fn exact_depth_and_pose_reproduce_the_target_on_static_pixels() {
                 }
                 let p = t.transform_point(k.ray(u as f64, v as f64) * d);
                 let (us, vs) = (k.fx * p.x / p.z + k.cx, k.fy * p.y / p.z + k.cy);
-                if !(us >= 1.0 && vs >= 1.0 && us < w as f64 - 2.0 && vs < h as f64 - 2.0) {
+                if !(p.z > 0.0
+                    && us >= 1.0
+                    && vs >= 1.0
+                    && us < w as f64 - 2.0
+                    && vs < h as f64 - 2.0)
+                {
                     continue;
                 }
                 let (u0, v0) = (us.floor() as usize, vs.floor() as usize);
@@ -192,14 +194,32 @@ fn exact_depth_and_pose_reproduce_the_target_on_static_pixels() {
         }
     }
     errors.sort_by(f64::total_cmp);
-    let median = errors[errors.len() / 2];
-    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    errors
+}
+
+fn median_and_mean(errors: &[f64]) -> (f64, f64) {
+    (errors[errors.len() / 2], errors.iter().sum::<f64>() / errors.len() as f64)
+}
+
+/// The data is self-consistent: exact depth and pose reproduce the target on static pixels,
+/// and swapping the two poses (a flipped pose direction) does not.
+#[test]
+fn exact_depth_and_pose_reproduce_the_target_on_static_pixels() {
+    let spec = Profile::Smoke.spec(DEFAULT_SEED, Some((224, 64))).unwrap();
+    let truth = frame_truth(&spec, 0, 4).unwrap();
+    assert!(!truth.has_exposure_change());
+    let right = warp_errors(&truth, [truth.target_to_source(-1), truth.target_to_source(1)]);
+    let (median, mean) = median_and_mean(&right);
     // Occlusions are not masked here, so the mean carries them; the median is the static
     // majority. Measured on this frame: median 0.0025, mean 0.0182 (20,834 pixels).
-    println!("warp check: {} pixels, median L1 {median:.4}, mean L1 {mean:.4}", errors.len());
-    assert!(errors.len() > w * h / 3);
+    println!("warp check: {} pixels, median L1 {median:.4}, mean L1 {mean:.4}", right.len());
+    assert!(right.len() > (spec.width * spec.height / 3) as usize);
     assert!(median < 0.01, "median L1 {median}");
     assert!(mean < 0.03, "mean L1 {mean}");
+    let swapped = warp_errors(&truth, [truth.target_to_source(1), truth.target_to_source(-1)]);
+    let (median_swapped, _) = median_and_mean(&swapped);
+    println!("warp check with swapped poses: median L1 {median_swapped:.4}");
+    assert!(median_swapped > 4.0 * median, "swapped poses: median L1 {median_swapped}");
 }
 
 #[test]
