@@ -288,3 +288,15 @@ fn smoke_summary_snapshot() {
         );
     });
 }
+
+#[test]
+fn preview_writes_rgb_depth_and_mask_pngs() {
+    let spec = Profile::Smoke.spec(DEFAULT_SEED, None).unwrap();
+    let out = scratch("preview");
+    let files = monodepth_repro::data::preview::write_previews(&spec, &out, 2, 3).unwrap();
+    assert_eq!(files.len(), 6);
+    let depth = image::open(&files[1]).unwrap().to_rgb8();
+    assert_eq!(depth.dimensions(), (spec.gt_width(), spec.gt_height()));
+    let distinct: std::collections::BTreeSet<[u8; 3]> = depth.pixels().map(|p| p.0).collect();
+    assert!(distinct.len() > 20, "a colour map, not a constant");
+}
