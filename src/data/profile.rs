@@ -32,6 +32,18 @@ impl Profile {
         }
     }
 
+    /// sha256 of `manifest.json` for [`DEFAULT_SEED`] at the default resolution.
+    ///
+    /// Measured on x86-64 (debug and release builds agree). The renderer uses only IEEE-754
+    /// basic operations, `sqrt` and a sine of its own, so the value should hold on any
+    /// IEEE-754 machine with the locked `image`/`png` versions.
+    pub fn pinned_manifest_sha256(self) -> &'static str {
+        match self {
+            Profile::Smoke => "0ae02de43c03b545db3ae64e09f713bf47e554594f58b6306b6a11fa08bb38c6",
+            Profile::Mini => "2d521053c0545e177c12f84bfb4585f0dce0493ba2cfc5b17cf5d9991a07dda5",
+        }
+    }
+
     /// `(split, drives, frames per drive)` groups, in index order.
     fn drives(self) -> &'static [(Split, u32, u32)] {
         match self {

@@ -27,9 +27,23 @@ const SMOKE_MANIFEST_SHA256: &str =
 fn smoke_manifest_is_pinned_and_verifies() {
     let report = smoke();
     assert_eq!(report.manifest_sha256, SMOKE_MANIFEST_SHA256);
+    assert_eq!(Profile::Smoke.pinned_manifest_sha256(), SMOKE_MANIFEST_SHA256);
     let on_disk = std::fs::read(report.root.join("manifest.json")).unwrap();
     assert_eq!(checksum_bytes(&on_disk), SMOKE_MANIFEST_SHA256);
     assert_eq!(manifest::verify(&report.root).unwrap(), report.manifest.entries.len());
+}
+
+/// The mini profile (about 50 s of CPU): `cargo test --release -- --ignored mini_manifest`.
+#[test]
+#[ignore = "renders the 2,640-frame mini dataset"]
+fn mini_manifest_is_pinned() {
+    const MINI_MANIFEST_SHA256: &str =
+        "2d521053c0545e177c12f84bfb4585f0dce0493ba2cfc5b17cf5d9991a07dda5";
+    let spec = Profile::Mini.spec(DEFAULT_SEED, None).unwrap();
+    let report = generate(&spec, &scratch("mini").join("mini"), &|| {}).unwrap();
+    assert_eq!(report.manifest_sha256, MINI_MANIFEST_SHA256);
+    assert_eq!(Profile::Mini.pinned_manifest_sha256(), MINI_MANIFEST_SHA256);
+    std::fs::remove_dir_all(&report.root).unwrap();
 }
 
 #[test]
