@@ -313,6 +313,19 @@ impl KittiDataset {
         Ok(Batch { indices: indices.to_vec(), color, color_aug, samples })
     }
 
+    /// The moving-object mask of sample `index`'s target frame (synthetic only; input
+    /// resolution, row-major, true = moving) and its `(width, height)`.
+    pub fn moving_mask(&self, index: usize) -> Result<(Vec<bool>, (u32, u32))> {
+        let entry = &self.entries[index];
+        let path = layout::moving_mask_path(&self.root, &entry.folder, entry.frame, entry.side);
+        let bytes = crate::data::io::read(&path)?;
+        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+            .map_err(|e| Error::parse(&path, format!("expected an 8-bit grey mask PNG: {e}")))?
+            .to_luma8();
+        let size = img.dimensions();
+        Ok((img.as_raw().iter().map(|&v| v > 127).collect(), size))
+    }
+
     /// Evaluation ground truth of sample `index` from `source`, at the ground truth's own
     /// resolution (KITTI: the image size; synthetic: twice the RGB size).
     pub fn ground_truth(&self, index: usize, source: GroundTruthSource) -> Result<DepthMap> {

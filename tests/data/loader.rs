@@ -101,4 +101,7 @@ fn synthetic_ground_truth_sources_agree() {
     assert_eq!((dense.width, dense.height), (192, 64));
     assert_eq!(sparse.valid_count(), velo.valid_count());
     assert!(dense.valid_count() > 10 * sparse.valid_count());
+    let (mask, size) = test.moving_mask(0).unwrap();
+    assert_eq!(size, (96, 32));
+    assert_eq!(mask.len(), 96 * 32);
 }
