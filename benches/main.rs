@@ -1,8 +1,9 @@
 //! The one criterion bench binary: one group per family. Benches are not tests: nothing
 //! here asserts a time.
 
+mod data;
 mod depth_repr;
 mod geometry;
 mod metrics;
 
-criterion::criterion_main!(depth_repr::benches, geometry::benches, metrics::benches);
+criterion::criterion_main!(data::benches, depth_repr::benches, geometry::benches, metrics::benches);

@@ -20,6 +20,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The synthetic KITTI-like dataset: generate, verify, preview.
+    #[command(subcommand)]
+    Data(monodepth_repro::data::cli::DataCommand),
     /// Write or check the golden files of the conformance suite.
     Goldens {
         #[command(subcommand)]
@@ -76,6 +79,10 @@ fn families(family: &Option<String>) -> anyhow::Result<Vec<&'static str>> {
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
+        Command::Data(command) => {
+            monodepth_repro::data::cli::run(command)?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Goldens { action: GoldensAction::Write { family, dir } } => {
             let device = backend::default_device();
             for family in families(&family)? {

@@ -2,6 +2,7 @@
 
 mod common;
 mod conformance;
+mod data;
 mod depth_repr;
 mod determinism;
 mod eval;
