@@ -3,6 +3,7 @@
 mod common;
 mod conformance;
 mod data;
+mod data_geometry;
 mod depth_repr;
 mod determinism;
 mod eval;
