@@ -33,7 +33,8 @@ fn smoke_manifest_is_pinned_and_verifies() {
     assert_eq!(manifest::verify(&report.root).unwrap(), report.manifest.entries.len());
 }
 
-/// The mini profile (about 50 s of CPU): `cargo test --release -- --ignored mini_manifest`.
+/// The mini profile (about 50 s of CPU): `cargo test -- --ignored mini_manifest`; `.ci/run`
+/// runs it, plain `cargo test` leaves it out to stay fast.
 #[test]
 #[ignore = "renders the 2,640-frame mini dataset"]
 fn mini_manifest_is_pinned() {
