@@ -17,6 +17,7 @@ pub mod determinism;
 pub mod error;
 pub mod eval;
 pub mod host;
+pub mod nn;
 pub mod ops;
 
 pub use error::{Error, Result};
