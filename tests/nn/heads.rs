@@ -1,1 +1,117 @@
-//! heads
+//! Decoder heads, pose net (with brightness) and motion net: shapes and start values.
+
+use burn::module::Param;
+use burn::tensor::{Tensor, TensorData};
+use monodepth_repro::backend::default_device;
+use monodepth_repro::determinism::{rng, uniform_vec};
+use monodepth_repro::nn::motion::auto_mask_residual;
+use monodepth_repro::nn::{
+    BrightnessHead, DepthDecoderConfig, DepthHead, EncoderKind, MotionNetConfig, PoseNetConfig,
+    UncertaintyChannel, motion::ResidualMask,
+};
+
+fn images(seed_index: u64, shape: [usize; 4]) -> Tensor<4> {
+    let n = shape.iter().product();
+    let values = uniform_vec(&mut rng(9, "heads", seed_index), n, 0.0, 1.0);
+    Tensor::from_data(TensorData::new(values, shape), &default_device())
+}
+
+fn min_max(t: &Tensor<4>) -> (f32, f32) {
+    let flat = t.clone().flatten::<1>(0, 3);
+    (flat.clone().min().into_scalar::<f32>(), flat.max().into_scalar::<f32>())
+}
+
+#[test]
+fn decoder_heads_and_uncertainty_channel() {
+    let device = default_device();
+    let encoder = EncoderKind::ResNet18.init(&device);
+    let features = encoder.forward(images(0, [2, 3, 64, 96])).unwrap();
+    let sigmoid = DepthDecoderConfig::new(encoder.num_ch_enc(), DepthHead::Sigmoid)
+        .with_uncertainty(UncertaintyChannel::Sigmoid)
+        .init(&device);
+    let out = sigmoid.forward(&features).unwrap();
+    let uncertainty = out.uncertainty.expect("configured");
+    for s in 0..4 {
+        assert_eq!(out.depth[s].dims(), [2, 1, 64 >> s, 96 >> s]);
+        assert_eq!(uncertainty[s].dims(), [2, 1, 64 >> s, 96 >> s]);
+        for t in [&out.depth[s], &uncertainty[s]] {
+            let (lo, hi) = min_max(t);
+            assert!(lo > 0.0 && hi < 1.0, "sigmoid output in (0, 1), got [{lo}, {hi}]");
+        }
+    }
+    // The raw head can leave (0, 1): with the same weights it is the sigmoid's logit.
+    let mut raw = DepthDecoderConfig::new(encoder.num_ch_enc(), DepthHead::Raw).init(&device);
+    let plain = DepthDecoderConfig::new(encoder.num_ch_enc(), DepthHead::Sigmoid).init(&device);
+    raw.upconv_0 = plain.upconv_0.clone();
+    raw.upconv_1 = plain.upconv_1.clone();
+    raw.dispconv = plain.dispconv.clone();
+    let logits = raw.forward(&features).unwrap();
+    assert!(logits.uncertainty.is_none());
+    let sig = plain.forward(&features).unwrap();
+    let diff = (burn::tensor::activation::sigmoid(logits.depth[0].clone()) - sig.depth[0].clone())
+        .abs()
+        .flatten::<1>(0, 3)
+        .max()
+        .into_scalar::<f32>();
+    assert!(diff < 1e-6, "sigmoid(raw) == sigmoid head, diff {diff}");
+}
+
+#[test]
+fn pose_net_shapes_and_brightness_starts_at_identity() {
+    let device = default_device();
+    let pose = PoseNetConfig::new(BrightnessHead::Affine).init(&device);
+    let out = pose.forward(images(1, [2, 3, 64, 64]), images(2, [2, 3, 64, 64])).unwrap();
+    assert_eq!(out.axis_angle.dims(), [2, 3]);
+    assert_eq!(out.translation.dims(), [2, 3]);
+    let brightness = out.brightness.expect("configured");
+    // Exactly a = 1, b = 0 at initialisation (zero-initialised last layer).
+    assert_eq!(brightness.a.to_data().to_vec::<f32>().unwrap(), vec![1.0, 1.0]);
+    assert_eq!(brightness.b.to_data().to_vec::<f32>().unwrap(), vec![0.0, 0.0]);
+    // The 0.01 scaling keeps the initial pose small.
+    let max = out.translation.abs().max().into_scalar::<f32>();
+    assert!(max < 0.05, "initial translation {max}");
+    let plain = PoseNetConfig::default().init(&device);
+    let out = plain.forward(images(1, [1, 3, 64, 64]), images(2, [1, 3, 64, 64])).unwrap();
+    assert!(out.brightness.is_none());
+    let err = plain.forward(images(1, [1, 3, 64, 64]), images(2, [1, 3, 64, 96])).unwrap_err();
+    assert!(err.to_string().contains("differ in shape"), "{err}");
+}
+
+#[test]
+fn motion_net_gives_full_resolution_residual_and_clamped_scales() {
+    let device = default_device();
+    let mut net = MotionNetConfig { residual_mask: ResidualMask::Unmasked }.init(&device);
+    let (rgb1, rgb2) = (images(3, [2, 3, 64, 96]), images(4, [2, 3, 64, 96]));
+    let (d1, d2) = (images(5, [2, 1, 64, 96]), images(6, [2, 1, 64, 96]));
+    let out = net.forward(rgb1.clone(), d1.clone(), rgb2.clone(), d2.clone()).unwrap();
+    assert_eq!(out.rotation.dims(), [2, 3]);
+    assert_eq!(out.background_translation.dims(), [2, 3]);
+    assert_eq!(out.residual_translation.dims(), [2, 3, 64, 96]);
+    // A scale driven below the bound acts as 0.001: outputs scale by 0.001 / 0.01.
+    net.translation_scale = Param::from_tensor(Tensor::from_floats([-1.0], &device));
+    let clamped = net.forward(rgb1, d1, rgb2, d2.clone()).unwrap();
+    let ratio = (clamped.residual_translation / out.residual_translation.clone())
+        .flatten::<1>(0, 3)
+        .mean()
+        .into_scalar::<f32>();
+    assert!((ratio - 0.1).abs() < 1e-4, "ratio {ratio}");
+    let err = net.forward(
+        images(3, [2, 3, 64, 96]),
+        d2,
+        images(4, [2, 3, 64, 96]),
+        images(7, [2, 1, 64, 64]),
+    );
+    assert!(err.unwrap_err().to_string().contains("motion net depth2"));
+}
+
+#[test]
+fn auto_mask_keeps_exactly_the_pixels_above_the_mean_norm() {
+    // Two pixels with norms 1 and 3: mean 2, only the second survives.
+    let device = default_device();
+    let t = Tensor::<4>::from_data(
+        TensorData::new(vec![1.0f32, 3.0, 0.0, 0.0, 0.0, 0.0], [1, 3, 1, 2]),
+        &device,
+    );
+    let masked = auto_mask_residual(t).to_data().to_vec::<f32>().unwrap();
+    assert_eq!(masked, vec![0.0, 3.0, 0.0, 0.0, 0.0, 0.0]);
+}
