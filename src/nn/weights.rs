@@ -17,7 +17,8 @@
 use std::path::Path;
 
 use burn::store::{
-    ModuleSnapshot, ModuleStore, PathFilter, PyTorchToBurnAdapter, PytorchStore, SafetensorsStore,
+    ApplyError, ModuleSnapshot, ModuleStore, PathFilter, PyTorchToBurnAdapter, PytorchStore,
+    SafetensorsStore,
 };
 use burn::tensor::Tensor;
 
@@ -53,6 +54,9 @@ impl WeightFormat {
         }
     }
 }
+
+/// Problems listed in one error message before "... and N more".
+const MAX_LISTED: usize = 25;
 
 const DOWNSAMPLE_REMAP: [(&str, &str); 2] =
     [(r"\.downsample\.0\.", ".downsample.conv."), (r"\.downsample\.1\.", ".downsample.bn.")];
@@ -115,16 +119,26 @@ fn apply<S: ModuleStore>(
     let result = encoder
         .load_from(&mut store)
         .map_err(|e| Error::parse(path, format!("reading the state dict: {e}")))?;
+    // Listed in this order: missing, unexpected, mis-shaped (each sorted).
+    let mut missing_keys = Vec::new();
+    let mut unexpected_keys = Vec::new();
     let mut problems = Vec::new();
     for error in &result.errors {
-        problems.push(format!("{error}"));
+        problems.push(match error {
+            ApplyError::ShapeMismatch { path, expected, found } => format!(
+                "{path}: expected shape {:?}, found {:?}",
+                expected.to_vec(),
+                found.to_vec()
+            ),
+            other => format!("{other}"),
+        });
     }
     let mut kept = Vec::new();
     for (missing, _) in &result.missing {
         if missing.contains("_offset.") {
             kept.push(missing.clone());
         } else {
-            problems.push(format!("missing key {missing}"));
+            missing_keys.push(format!("missing key {missing}"));
         }
     }
     let mut ignored = Vec::new();
@@ -132,9 +146,15 @@ fn apply<S: ModuleStore>(
         if ignored_key(unused) {
             ignored.push(unused.clone());
         } else {
-            problems.push(format!("unexpected key {unused}"));
+            unexpected_keys.push(format!("unexpected key {unused}"));
         }
     }
+    problems.sort();
+    missing_keys.sort();
+    unexpected_keys.sort();
+    missing_keys.append(&mut unexpected_keys);
+    missing_keys.append(&mut problems);
+    let mut problems = missing_keys;
     if encoder.input_images > 1 {
         match conv1_for_multi_image(&mut store, &encoder, path) {
             Ok(weight) => encoder.conv1.weight = burn::module::Param::from_tensor(weight),
@@ -142,13 +162,17 @@ fn apply<S: ModuleStore>(
         }
     }
     if !problems.is_empty() {
-        problems.sort();
+        let total = problems.len();
+        if total > MAX_LISTED {
+            problems.truncate(MAX_LISTED);
+            problems.push(format!("... and {} more", total - MAX_LISTED));
+        }
         return Err(Error::invalid(
             location,
             format!(
-                "the state dict does not fit a ResNet encoder with channels {:?} ({} problem(s)):\n  {}",
+                "the state dict does not fit a ResNet encoder with channels {:?} \
+                 ({total} problem(s); module paths, downsample.0/1 shown as downsample.conv/bn):\n  {}",
                 encoder.num_ch_enc,
-                problems.len(),
                 problems.join("\n  ")
             ),
         ));
