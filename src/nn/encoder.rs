@@ -170,6 +170,9 @@ impl EncoderKind {
 }
 
 /// A depth encoder: one of the ten variants.
+// An encoder is built once per run; the variants' size difference (a few hundred bytes of
+// layer metadata) does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Module, Debug)]
 pub enum DepthEncoder {
     /// A (deformable) ResNet.

@@ -61,3 +61,21 @@ fn parameter_and_mac_counts_snapshot() {
         insta::assert_snapshot!("nn_parameter_counts", rows.join("\n"));
     });
 }
+
+#[test]
+fn table1_report_lists_ours_and_the_papers_numbers() {
+    use monodepth_repro::nn::table1::{our_table1, paper_table1, table1_report};
+    let report = table1_report();
+    let paper = paper_table1();
+    assert_eq!(paper.len(), 10);
+    for (ours, paper) in our_table1().iter().zip(&paper) {
+        assert_eq!(ours.kind.name(), paper.architecture);
+        let line = report.lines().find(|l| l.starts_with(ours.kind.name())).expect("row");
+        assert!(line.contains(&format!("{:.3}M", ours.parameters as f64 / 1e6)), "{line}");
+        assert!(line.contains(&format!("{:.1}M", paper.parameters_m)), "{line}");
+        assert!(line.contains(&format!("{:.1}B", paper.flops_b)), "{line}");
+    }
+    // The paper's EfficientNet counts include the classifier: B0 5,288,548 (efficientnet_pytorch).
+    let b0 = our_table1().into_iter().find(|r| r.kind == EncoderKind::EfficientNetB0).unwrap();
+    assert_eq!(b0.parameters_with_classifier, 5_288_548);
+}

@@ -31,10 +31,10 @@ fn decoder_heads_and_uncertainty_channel() {
         .init(&device);
     let out = sigmoid.forward(&features).unwrap();
     let uncertainty = out.uncertainty.expect("configured");
-    for s in 0..4 {
-        assert_eq!(out.depth[s].dims(), [2, 1, 64 >> s, 96 >> s]);
-        assert_eq!(uncertainty[s].dims(), [2, 1, 64 >> s, 96 >> s]);
-        for t in [&out.depth[s], &uncertainty[s]] {
+    for (s, (depth, sigma)) in out.depth.iter().zip(&uncertainty).enumerate() {
+        assert_eq!(depth.dims(), [2, 1, 64 >> s, 96 >> s]);
+        assert_eq!(sigma.dims(), [2, 1, 64 >> s, 96 >> s]);
+        for t in [depth, sigma] {
             let (lo, hi) = min_max(t);
             assert!(lo > 0.0 && hi < 1.0, "sigmoid output in (0, 1), got [{lo}, {hi}]");
         }
@@ -65,8 +65,8 @@ fn pose_net_shapes_and_brightness_starts_at_identity() {
     assert_eq!(out.translation.dims(), [2, 3]);
     let brightness = out.brightness.expect("configured");
     // Exactly a = 1, b = 0 at initialisation (zero-initialised last layer).
-    assert_eq!(brightness.a.to_data().to_vec::<f32>().unwrap(), vec![1.0, 1.0]);
-    assert_eq!(brightness.b.to_data().to_vec::<f32>().unwrap(), vec![0.0, 0.0]);
+    assert_eq!(brightness.a.into_data().try_into_vec::<f32>().unwrap(), vec![1.0, 1.0]);
+    assert_eq!(brightness.b.into_data().try_into_vec::<f32>().unwrap(), vec![0.0, 0.0]);
     // The 0.01 scaling keeps the initial pose small.
     let max = out.translation.abs().max().into_scalar::<f32>();
     assert!(max < 0.05, "initial translation {max}");
@@ -112,6 +112,6 @@ fn auto_mask_keeps_exactly_the_pixels_above_the_mean_norm() {
         TensorData::new(vec![1.0f32, 3.0, 0.0, 0.0, 0.0, 0.0], [1, 3, 1, 2]),
         &device,
     );
-    let masked = auto_mask_residual(t).to_data().to_vec::<f32>().unwrap();
+    let masked = auto_mask_residual(t).into_data().try_into_vec::<f32>().unwrap();
     assert_eq!(masked, vec![0.0, 3.0, 0.0, 0.0, 0.0, 0.0]);
 }

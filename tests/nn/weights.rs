@@ -91,7 +91,7 @@ fn write_safetensors(path: &Path, entries: &[Entry]) {
         );
     }
     let mut json = serde_json::to_string(&header).unwrap().into_bytes();
-    while json.len() % 8 != 0 {
+    while !json.len().is_multiple_of(8) {
         json.push(b' ');
     }
     let mut bytes = (json.len() as u64).to_le_bytes().to_vec();
@@ -109,11 +109,11 @@ fn fixture(name: &str, entries: &[Entry]) -> PathBuf {
 }
 
 fn host(t: Tensor<4>) -> Vec<f32> {
-    t.into_data().convert::<f32>().into_vec::<f32>().unwrap()
+    t.into_data().convert::<f32>().try_into_vec::<f32>().unwrap()
 }
 
 fn host1(t: Tensor<1>) -> Vec<f32> {
-    t.into_data().convert::<f32>().into_vec::<f32>().unwrap()
+    t.into_data().convert::<f32>().try_into_vec::<f32>().unwrap()
 }
 
 #[test]
