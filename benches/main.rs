@@ -5,5 +5,14 @@ mod data;
 mod depth_repr;
 mod geometry;
 mod metrics;
+mod nn;
 
-criterion::criterion_main!(data::benches, depth_repr::benches, geometry::benches, metrics::benches);
+criterion::criterion_group!(nn_benches, nn::benches);
+
+criterion::criterion_main!(
+    data::benches,
+    depth_repr::benches,
+    geometry::benches,
+    metrics::benches,
+    nn_benches
+);

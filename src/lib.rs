@@ -21,6 +21,7 @@ pub mod error;
 pub mod eval;
 pub mod experiment;
 pub mod host;
+pub mod nn;
 pub mod ops;
 
 pub use error::{Error, Result};

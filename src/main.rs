@@ -20,6 +20,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Print one of the paper's tables as reproduced by the crate (ours beside the paper's).
+    Table {
+        /// Table number (1: architectures with parameter and multiply-accumulate counts).
+        number: u32,
+    },
     /// The synthetic KITTI-like dataset: generate, verify, preview.
     #[command(subcommand)]
     Data(monodepth_repro::data::cli::DataCommand),
@@ -79,6 +84,15 @@ fn families(family: &Option<String>) -> anyhow::Result<Vec<&'static str>> {
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
+        Command::Table { number: 1 } => {
+            print!("{}", monodepth_repro::nn::table1::table1_report());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Table { number } => {
+            anyhow::bail!(
+                "table {number}: only table 1 is implemented so far (tables 2 and 3 need the training loop)"
+            )
+        }
         Command::Data(command) => {
             monodepth_repro::data::cli::run(command)?;
             Ok(ExitCode::SUCCESS)

@@ -10,3 +10,4 @@ mod eval;
 mod experiment;
 mod geometry;
 mod metrics;
+mod nn;
