@@ -9,4 +9,5 @@
 mod check;
 pub mod depth_repr;
 pub mod metrics;
+pub mod photometric;
 pub mod reduce;
