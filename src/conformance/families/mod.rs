@@ -9,6 +9,7 @@ use crate::host::HostTensor;
 
 pub mod depth_repr;
 pub mod metrics;
+pub mod photometric;
 
 /// The seed of every random golden input; it is stated in each random case's id.
 pub const GOLDEN_SEED: u64 = 2021;
@@ -18,6 +19,7 @@ pub fn functions(family: &str) -> Vec<FunctionSpec> {
     match family {
         "depth_repr" => depth_repr::functions(),
         "metrics" => metrics::functions(),
+        "photometric" => photometric::functions(),
         _ => Vec::new(),
     }
 }
