@@ -6,3 +6,4 @@ mod depth_repr;
 mod determinism;
 mod eval;
 mod metrics;
+mod photometric;

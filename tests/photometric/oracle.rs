@@ -1,0 +1,120 @@
+//! Independent host-side f64 versions of the formulas (reference-semantics.md 2.1, 2.3),
+//! written from the text, not from the tensor code, to check values the goldens only pin.
+
+/// A row-major NCHW image on the host.
+#[derive(Debug, Clone)]
+pub struct Image {
+    pub shape: [usize; 4],
+    pub data: Vec<f64>,
+}
+
+impl Image {
+    pub fn new(shape: [usize; 4], data: &[f32]) -> Self {
+        assert_eq!(shape.iter().product::<usize>(), data.len());
+        Image { shape, data: data.iter().map(|v| *v as f64).collect() }
+    }
+
+    pub fn at(&self, b: usize, c: usize, h: usize, w: usize) -> f64 {
+        let [_, cs, hs, ws] = self.shape;
+        self.data[((b * cs + c) * hs + h) * ws + w]
+    }
+}
+
+/// Reflection about the edge pixel (index -1 -> 1, n -> n-2).
+fn reflect(i: isize, n: usize) -> usize {
+    if i < 0 {
+        (-i) as usize
+    } else if i as usize >= n {
+        2 * n - 2 - i as usize
+    } else {
+        i as usize
+    }
+}
+
+/// monodepth2's SSIM loss map, f64.
+pub fn ssim_loss(x: &Image, y: &Image) -> Vec<f64> {
+    let [bs, cs, hs, ws] = x.shape;
+    let (c1, c2) = (0.01f64.powi(2), 0.03f64.powi(2));
+    let mut out = Vec::with_capacity(x.data.len());
+    for b in 0..bs {
+        for c in 0..cs {
+            for h in 0..hs {
+                for w in 0..ws {
+                    let mut m = [0.0f64; 5];
+                    for dy in -1isize..=1 {
+                        for dx in -1isize..=1 {
+                            let (hh, ww) =
+                                (reflect(h as isize + dy, hs), reflect(w as isize + dx, ws));
+                            let (a, e) = (x.at(b, c, hh, ww), y.at(b, c, hh, ww));
+                            for (slot, v) in m.iter_mut().zip([a, e, a * a, e * e, a * e]) {
+                                *slot += v / 9.0;
+                            }
+                        }
+                    }
+                    let [mx, my, xx, yy, xy] = m;
+                    let (sx, sy, sxy) = (xx - mx * mx, yy - my * my, xy - mx * my);
+                    let n = (2.0 * mx * my + c1) * (2.0 * sxy + c2);
+                    let d = (mx * mx + my * my + c1) * (sx + sy + c2);
+                    out.push(((1.0 - n / d) / 2.0).clamp(0.0, 1.0));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The plain (unweighted) structure-contrast SSIM loss without luminance on the VALID
+/// region: what the weighted SSIM gives for a constant weight.
+pub fn valid_ssim_without_luminance(x: &Image, y: &Image, c2: f64) -> Vec<f64> {
+    let [bs, cs, hs, ws] = x.shape;
+    let mut out = Vec::new();
+    for b in 0..bs {
+        for c in 0..cs {
+            for h in 0..hs - 2 {
+                for w in 0..ws - 2 {
+                    let mut m = [0.0f64; 5];
+                    for dy in 0..3 {
+                        for dx in 0..3 {
+                            let (a, e) = (x.at(b, c, h + dy, w + dx), y.at(b, c, h + dy, w + dx));
+                            for (slot, v) in m.iter_mut().zip([a, e, a * a, e * e, a * e]) {
+                                *slot += v / 9.0;
+                            }
+                        }
+                    }
+                    let [mx, my, xx, yy, xy] = m;
+                    let (sx, sy, sxy) = (xx - mx * mx, yy - my * my, xy - mx * my);
+                    out.push(((1.0 - (2.0 * sxy + c2) / (sx + sy + c2)) / 2.0).clamp(0.0, 1.0));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The depth-proximity weight, f64, per reference-semantics.md 2.3 steps 3-6.
+pub fn depth_error_weight(
+    shape: [usize; 4],
+    warped: &[f32],
+    sampled: &[f32],
+    valid: &[f32],
+) -> Vec<f64> {
+    let per_image = shape[2] * shape[3];
+    let mut out = Vec::with_capacity(warped.len());
+    for b in 0..shape[0] {
+        let range = b * per_image..(b + 1) * per_image;
+        let (mut sum, mut count) = (0.0f64, 0.0f64);
+        for i in range.clone() {
+            let delta = sampled[i] as f64 - warped[i] as f64;
+            if valid[i] == 1.0 && warped[i] < sampled[i] {
+                sum += delta * delta;
+                count += 1.0;
+            }
+        }
+        let m2 = sum / (count + 1.0) + 1e-4;
+        for i in range {
+            let delta = sampled[i] as f64 - warped[i] as f64;
+            out.push(m2 / (delta * delta + m2) * valid[i] as f64);
+        }
+    }
+    out
+}
