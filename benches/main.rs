@@ -3,5 +3,6 @@
 
 mod depth_repr;
 mod metrics;
+mod photometric;
 
-criterion::criterion_main!(depth_repr::benches, metrics::benches);
+criterion::criterion_main!(depth_repr::benches, metrics::benches, photometric::benches);

@@ -1,0 +1,58 @@
+//! Family `photometric` at the training shapes (batch 4, 3 channels, 64x224 and 192x640).
+
+use burn::tensor::{Distribution, Tensor};
+use criterion::{BenchmarkId, Criterion, criterion_group};
+use monodepth_repro::backend::default_device;
+use monodepth_repro::ops::photometric::*;
+
+const SIZES: [[usize; 2]; 2] = [[64, 224], [192, 640]];
+
+fn bench(c: &mut Criterion) {
+    let device = default_device();
+    let mut group = c.benchmark_group("photometric");
+    group.sample_size(10);
+    for [h, w] in SIZES {
+        let label = format!("{h}x{w}");
+        let image = || Tensor::<4>::random([4, 3, h, w], Distribution::Uniform(0.0, 1.0), &device);
+        let map =
+            |lo, hi| Tensor::<4>::random([4, 1, h, w], Distribution::Uniform(lo, hi), &device);
+        let (x, y) = (image(), image());
+        let (weight, disp) = (map(0.0, 1.0), map(0.01, 10.0));
+        let (warped, sampled) = (map(1.0, 80.0), map(1.0, 80.0));
+        let valid = map(0.0, 1.0).greater_elem(0.2).float();
+        let a = Tensor::<4>::random([4, 1, 1, 1], Distribution::Uniform(0.9, 1.1), &device);
+        let b = Tensor::<4>::random([4, 1, 1, 1], Distribution::Uniform(-0.1, 0.1), &device);
+        group.bench_function(BenchmarkId::new("ssim_loss", &label), |bench| {
+            bench.iter(|| ssim_loss(x.clone(), y.clone()))
+        });
+        group.bench_function(BenchmarkId::new("photometric_error", &label), |bench| {
+            bench.iter(|| photometric_error(x.clone(), y.clone(), PhotometricMix::default()))
+        });
+        group.bench_function(BenchmarkId::new("brightness_affine", &label), |bench| {
+            bench.iter(|| brightness_affine(x.clone(), a.clone(), b.clone()))
+        });
+        group.bench_function(BenchmarkId::new("weighted_ssim", &label), |bench| {
+            bench.iter(|| {
+                weighted_ssim(
+                    x.clone(),
+                    y.clone(),
+                    weight.clone(),
+                    WEIGHTED_SSIM_C2,
+                    WEIGHT_EPSILON,
+                )
+            })
+        });
+        group.bench_function(BenchmarkId::new("depth_error_weight", &label), |bench| {
+            bench.iter(|| depth_error_weight(warped.clone(), sampled.clone(), valid.clone()))
+        });
+        group.bench_function(BenchmarkId::new("mean_normalize", &label), |bench| {
+            bench.iter(|| mean_normalize(disp.clone()))
+        });
+        group.bench_function(BenchmarkId::new("edge_aware_smoothness", &label), |bench| {
+            bench.iter(|| edge_aware_smoothness(disp.clone(), x.clone()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
