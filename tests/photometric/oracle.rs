@@ -118,3 +118,77 @@ pub fn depth_error_weight(
     }
     out
 }
+
+/// depth_and_motion_learning's weighted SSIM with c1 = infinity, f64: `(out, avg_weight)`
+/// flattened NCHW over the valid region. `weight` is `[B,1,H,W]`.
+pub fn weighted_ssim(
+    x: &Image,
+    y: &Image,
+    weight: &Image,
+    c2: f64,
+    eps: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let [bs, cs, hs, ws] = x.shape;
+    let (mut out, mut avg_weight) = (Vec::new(), Vec::new());
+    let window = |h: usize, w: usize, f: &dyn Fn(usize, usize) -> f64| {
+        let mut sum = 0.0;
+        for dy in 0..3 {
+            for dx in 0..3 {
+                sum += f(h + dy, w + dx);
+            }
+        }
+        sum / 9.0
+    };
+    for b in 0..bs {
+        for h in 0..hs - 2 {
+            for w in 0..ws - 2 {
+                avg_weight.push(window(h, w, &|r, c| weight.at(b, 0, r, c)));
+            }
+        }
+    }
+    for b in 0..bs {
+        for c in 0..cs {
+            for h in 0..hs - 2 {
+                for w in 0..ws - 2 {
+                    let w_bar = window(h, w, &|r, q| weight.at(b, 0, r, q));
+                    let wavg = |f: &dyn Fn(usize, usize) -> f64| {
+                        window(h, w, &|r, q| f(r, q) * (weight.at(b, 0, r, q) + eps))
+                            / (w_bar + eps)
+                    };
+                    let mx = wavg(&|r, q| x.at(b, c, r, q));
+                    let my = wavg(&|r, q| y.at(b, c, r, q));
+                    let sx = wavg(&|r, q| x.at(b, c, r, q).powi(2)) - mx * mx;
+                    let sy = wavg(&|r, q| y.at(b, c, r, q).powi(2)) - my * my;
+                    let sxy = wavg(&|r, q| x.at(b, c, r, q) * y.at(b, c, r, q)) - mx * my;
+                    let ssim = (2.0 * sxy + c2) / (sx + sy + c2);
+                    out.push(((1.0 - ssim) / 2.0).clamp(0.0, 1.0));
+                }
+            }
+        }
+    }
+    (out, avg_weight)
+}
+
+/// monodepth2's edge-aware smoothness, f64, for one disparity channel.
+pub fn edge_aware_smoothness(disp: &Image, image: &Image) -> f64 {
+    let [bs, cs, hs, ws] = image.shape;
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for b in 0..bs {
+        for h in 0..hs {
+            for w in 0..ws {
+                let grad = |h2: usize, w2: usize| {
+                    let g = (0..cs).map(|c| (image.at(b, c, h, w) - image.at(b, c, h2, w2)).abs());
+                    let g = g.sum::<f64>() / cs as f64;
+                    (disp.at(b, 0, h, w) - disp.at(b, 0, h2, w2)).abs() * (-g).exp()
+                };
+                if w + 1 < ws {
+                    sx += grad(h, w + 1);
+                }
+                if h + 1 < hs {
+                    sy += grad(h + 1, w);
+                }
+            }
+        }
+    }
+    sx / (bs * hs * (ws - 1)) as f64 + sy / (bs * (hs - 1) * ws) as f64
+}

@@ -108,6 +108,34 @@ proptest! {
     }
 
     #[test]
+    fn weighted_ssim_matches_f64_for_random_weights(x in image(), y in image(), w in prop::collection::vec(0.0f32..=1.0, 20)) {
+        let device = default_device();
+        let (out, avg_weight) = weighted_ssim(
+            tensor4(SHAPE, x.clone(), &device),
+            tensor4(SHAPE, y.clone(), &device),
+            tensor4([1, 1, 4, 5], w.clone(), &device),
+            WEIGHTED_SSIM_C2,
+            WEIGHT_EPSILON,
+        );
+        let (expected, expected_avg) = oracle::weighted_ssim(
+            &Image::new(SHAPE, &x), &Image::new(SHAPE, &y), &Image::new([1, 1, 4, 5], &w), 9e-6, 0.01,
+        );
+        close(&values(out), &expected, 1e-4, "weighted_ssim")?;
+        close(&values(avg_weight), &expected_avg, 1e-6, "avg_weight")?;
+    }
+
+    #[test]
+    fn smoothness_matches_f64(disp in prop::collection::vec(0.0f32..2.0, 20), image in prop::collection::vec(0.0f32..=1.0, 60)) {
+        let device = default_device();
+        let loss = values(edge_aware_smoothness(
+            tensor4([1, 1, 4, 5], disp.clone(), &device),
+            tensor4([1, 3, 4, 5], image.clone(), &device),
+        ));
+        let expected = oracle::edge_aware_smoothness(&Image::new([1, 1, 4, 5], &disp), &Image::new([1, 3, 4, 5], &image));
+        close(&loss, &[expected], 1e-5, "smoothness")?;
+    }
+
+    #[test]
     fn weighted_ssim_is_offset_invariant_and_zero_on_itself(x in image(), w in prop::collection::vec(0.0f32..=1.0, 20)) {
         let device = default_device();
         let run = |a: &Vec<f32>, b: &Vec<f32>| {
