@@ -6,6 +6,7 @@ mod depth_repr;
 mod geometry;
 mod metrics;
 mod nn;
+mod photometric;
 
 criterion::criterion_group!(nn_benches, nn::benches);
 
@@ -14,5 +15,6 @@ criterion::criterion_main!(
     depth_repr::benches,
     geometry::benches,
     metrics::benches,
-    nn_benches
+    nn_benches,
+    photometric::benches
 );

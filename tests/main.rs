@@ -11,3 +11,4 @@ mod experiment;
 mod geometry;
 mod metrics;
 mod nn;
+mod photometric;

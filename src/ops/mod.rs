@@ -10,4 +10,5 @@ mod check;
 pub mod depth_repr;
 pub mod geometry;
 pub mod metrics;
+pub mod photometric;
 pub mod reduce;

@@ -10,6 +10,7 @@ use crate::host::HostTensor;
 pub mod depth_repr;
 pub mod geometry;
 pub mod metrics;
+pub mod photometric;
 
 /// The seed of every random golden input; it is stated in each random case's id.
 pub const GOLDEN_SEED: u64 = 2021;
@@ -20,6 +21,7 @@ pub fn functions(family: &str) -> Vec<FunctionSpec> {
         "depth_repr" => depth_repr::functions(),
         "geometry" => geometry::functions(),
         "metrics" => metrics::functions(),
+        "photometric" => photometric::functions(),
         _ => Vec::new(),
     }
 }
