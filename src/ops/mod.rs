@@ -8,5 +8,6 @@
 
 mod check;
 pub mod depth_repr;
+pub mod masks;
 pub mod metrics;
 pub mod reduce;

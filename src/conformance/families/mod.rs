@@ -8,6 +8,7 @@ use crate::determinism::{self, SeedRng};
 use crate::host::HostTensor;
 
 pub mod depth_repr;
+pub mod masks;
 pub mod metrics;
 
 /// The seed of every random golden input; it is stated in each random case's id.
@@ -17,6 +18,7 @@ pub const GOLDEN_SEED: u64 = 2021;
 pub fn functions(family: &str) -> Vec<FunctionSpec> {
     match family {
         "depth_repr" => depth_repr::functions(),
+        "masks" => masks::functions(),
         "metrics" => metrics::functions(),
         _ => Vec::new(),
     }
