@@ -5,4 +5,5 @@ mod conformance;
 mod depth_repr;
 mod determinism;
 mod eval;
+mod masks;
 mod metrics;
