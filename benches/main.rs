@@ -2,6 +2,7 @@
 //! here asserts a time.
 
 mod depth_repr;
+mod masks;
 mod metrics;
 
-criterion::criterion_main!(depth_repr::benches, metrics::benches);
+criterion::criterion_main!(depth_repr::benches, masks::benches, metrics::benches);
