@@ -4,6 +4,7 @@
 mod data;
 mod depth_repr;
 mod geometry;
+mod masks;
 mod metrics;
 mod nn;
 mod photometric;
@@ -14,6 +15,7 @@ criterion::criterion_main!(
     data::benches,
     depth_repr::benches,
     geometry::benches,
+    masks::benches,
     metrics::benches,
     nn_benches,
     photometric::benches

@@ -9,6 +9,7 @@ mod determinism;
 mod eval;
 mod experiment;
 mod geometry;
+mod masks;
 mod metrics;
 mod nn;
 mod photometric;

@@ -9,6 +9,7 @@
 mod check;
 pub mod depth_repr;
 pub mod geometry;
+pub mod masks;
 pub mod metrics;
 pub mod photometric;
 pub mod reduce;
