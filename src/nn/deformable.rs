@@ -12,7 +12,7 @@
 //!
 //! # Why a composition
 //! burn's `deform_conv2d` backward on flex is a scalar single-threaded loop (see
-//! `docs/NETWORKS.md` for the measured numbers). [`deform_conv2d_composed`] gathers all taps
+//! `REPRODUCING.md (section 4, Networks)` for the measured numbers). [`deform_conv2d_composed`] gathers all taps
 //! with one bilinear `grid_sample_2d` (zeros outside the image) and contracts them with the
 //! weight in one batched matmul; it computes the same function (tested against burn's kernel,
 //! values and gradients, in `tests/nn/deformable.rs`).

@@ -11,7 +11,7 @@
 //! every strided layer is even, which holds for every input size that is a multiple of 32 under
 //! the dynamic rule; the static form fixed at B1/B2/B4's native sizes (240, 260, 380 reach odd
 //! sizes) would pad some strided layers of a 192x640 input differently. DIFFERENCE: documented
-//! in docs/NETWORKS.md.
+//! in REPRODUCING.md (section 4, Networks).
 //!
 //! # Stochastic depth: off
 //! efficientnet_pytorch's drop-connect (rate 0.2 scaled by block index) is not applied: the

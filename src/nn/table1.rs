@@ -121,7 +121,7 @@ pub fn table1_report() -> String {
         "params: feature extractor (ResNet without fc; EfficientNet with conv_head, without _fc;\n\
          DeResNet including the offset convolutions). +classif.: plus Linear(C, 1000).\n\
          GMACs: convolutions at input x input (ResNets 224, EfficientNets their native size).\n\
-         See docs/NETWORKS.md for where and why the paper's numbers differ.\n",
+         See REPRODUCING.md (section 4, Networks) for where and why the paper's numbers differ.\n",
     );
     out
 }
