@@ -192,6 +192,16 @@ impl<'a> CaseArgs<'a> {
             .to_tensor::<D>(self.device, &format!("{}: field `inputs.{name}`", self.label))
     }
 
+    /// Fails unless every element of input `name` is exactly 0.0 or 1.0 (a mask).
+    pub fn binary_mask(&self, name: &str) -> Result<()> {
+        match self.host(name)?.data.iter().enumerate().find(|(_, v)| **v != 0.0 && **v != 1.0) {
+            Some((index, value)) => Err(self.error(format!(
+                "field `inputs.{name}.data[{index}]`: expected a mask of 0.0 / 1.0, found {value}"
+            ))),
+            None => Ok(()),
+        }
+    }
+
     /// Fails unless inputs `a` and `b` have the same shape.
     pub fn same_shape(&self, a: &str, b: &str) -> Result<()> {
         let (sa, sb) = (&self.host(a)?.shape, &self.host(b)?.shape);

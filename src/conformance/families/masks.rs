@@ -121,13 +121,7 @@ fn run_depth_consistency(args: &CaseArgs<'_>) -> Result<Outputs> {
     args.shaped("warped_depth", &ONE_CHANNEL)?;
     args.same_shape("warped_depth", "sampled_depth")?;
     args.same_shape("warped_depth", "valid")?;
-    if let Some((index, value)) =
-        args.host("valid")?.data.iter().enumerate().find(|(_, v)| **v != 0.0 && **v != 1.0)
-    {
-        return Err(args.error(format!(
-            "field `inputs.valid.data[{index}]`: expected a mask of 0.0 / 1.0, found {value}"
-        )));
-    }
+    args.binary_mask("valid")?;
     let valid = args.tensor::<4>("valid")?.equal_elem(1.0);
     let mask = ops::depth_consistency_mask(
         args.tensor("warped_depth")?,

@@ -212,13 +212,7 @@ fn run_depth_error_weight(args: &CaseArgs<'_>) -> Result<Outputs> {
     args.shaped("warped_depth", &ONE_CHANNEL)?;
     args.same_shape("warped_depth", "sampled_depth")?;
     args.same_shape("warped_depth", "valid")?;
-    if let Some((index, value)) =
-        args.host("valid")?.data.iter().enumerate().find(|(_, v)| **v != 0.0 && **v != 1.0)
-    {
-        return Err(args.error(format!(
-            "field `inputs.valid.data[{index}]`: a mask holds 0.0 or 1.0, found {value}"
-        )));
-    }
+    args.binary_mask("valid")?;
     let weight = ops::depth_error_weight(
         args.tensor("warped_depth")?,
         args.tensor("sampled_depth")?,
