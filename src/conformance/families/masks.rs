@@ -1,11 +1,11 @@
 //! Family `masks`: minimum reprojection, auto-masking, the depth-consistency mask, the
 //! uncertainty loss and the motion-field regularisers.
 
-use super::{case_rng, outputs, random_name};
+use super::{case_rng, count, outputs, random_case};
 use crate::conformance::args::CaseArgs;
 use crate::conformance::format::Tolerance;
 use crate::conformance::registry::{CaseSpec, FunctionSpec, Outputs, ParamDefault};
-use crate::determinism::{SeedRng, standard_normal, uniform_f32, uniform_vec};
+use crate::determinism::{standard_normal, uniform_f32, uniform_vec};
 use crate::error::Result;
 use crate::host::HostTensor;
 use crate::ops::masks::{self as ops, Boundary};
@@ -173,22 +173,11 @@ fn run_smoothness(args: &CaseArgs<'_>) -> Result<Outputs> {
     Ok(outputs([("loss", HostTensor::scalar_from_tensor(loss))]))
 }
 
-/// A random case: its name and RNG.
-fn random(function: &str, tag: &str) -> (String, SeedRng) {
-    let name = random_name(tag);
-    let rng = case_rng(function, &name);
-    (name, rng)
-}
-
-fn count(shape: &[usize]) -> usize {
-    shape.iter().product()
-}
-
 fn cases_min_reprojection() -> Vec<CaseSpec> {
     let id = "min_reprojection";
     let mut cases = Vec::new();
     for (tag, shape) in [("b2s2h4w5", [2, 2, 4, 5]), ("b1s4h3w4", [1, 4, 3, 4])] {
-        let (name, mut rng) = random(id, tag);
+        let (name, mut rng) = random_case(id, tag);
         let errors = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
         cases.push(CaseSpec::new(name).input("errors", shape.to_vec(), errors));
     }
@@ -217,7 +206,7 @@ fn cases_min_reprojection() -> Vec<CaseSpec> {
 fn cases_auto_mask() -> Vec<CaseSpec> {
     let id = "auto_mask";
     let shape = vec![2, 2, 4, 5];
-    let (name, mut rng) = random(id, "b2s2h4w5");
+    let (name, mut rng) = random_case(id, "b2s2h4w5");
     let reprojection = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
     let identity = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
     let noise: Vec<f32> =
@@ -281,7 +270,7 @@ fn cases_auto_mask() -> Vec<CaseSpec> {
 fn cases_depth_consistency() -> Vec<CaseSpec> {
     let id = "depth_consistency_mask";
     let shape = vec![2, 1, 4, 5];
-    let (name, mut rng) = random(id, "b2h4w5");
+    let (name, mut rng) = random_case(id, "b2h4w5");
     let warped = uniform_vec(&mut rng, count(&shape), 0.1, 80.0);
     let sampled = uniform_vec(&mut rng, count(&shape), 0.1, 80.0);
     let valid: Vec<f32> =
@@ -316,7 +305,7 @@ fn cases_depth_consistency() -> Vec<CaseSpec> {
 fn cases_uncertainty() -> Vec<CaseSpec> {
     let id = "uncertainty_loss";
     let shape = vec![2, 1, 4, 5];
-    let (name, mut rng) = random(id, "b2h4w5");
+    let (name, mut rng) = random_case(id, "b2h4w5");
     let errors = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
     // The D3VO re-implementation's range, 10 sigmoid + 0.1.
     let sigma = uniform_vec(&mut rng, count(&shape), 0.1, 10.1);
@@ -346,7 +335,7 @@ fn cases_uncertainty() -> Vec<CaseSpec> {
 fn cases_sparsity() -> Vec<CaseSpec> {
     let id = "sqrt_sparsity";
     let shape = vec![2, 3, 4, 5];
-    let (name, mut rng) = random(id, "b2c3h4w5");
+    let (name, mut rng) = random_case(id, "b2c3h4w5");
     let motion = uniform_vec(&mut rng, count(&shape), -1.0, 1.0);
     let s = vec![1, 3, 2, 3];
     let mut sparse = vec![0.0; 18];
@@ -372,7 +361,7 @@ fn cases_smoothness() -> Vec<CaseSpec> {
     let shape = vec![2, 3, 4, 5];
     let mut cases = Vec::new();
     for (tag, wrap) in [("b2c3h4w5", false), ("b2c3h4w5-wrap", true)] {
-        let (name, mut rng) = random(id, tag);
+        let (name, mut rng) = random_case(id, tag);
         let motion = uniform_vec(&mut rng, count(&shape), -1.0, 1.0);
         let case = CaseSpec::new(name).input("motion", shape.clone(), motion);
         cases.push(if wrap { case.flag("wrap_around", true) } else { case });

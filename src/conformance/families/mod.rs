@@ -38,6 +38,18 @@ pub(crate) fn random_name(tag: &str) -> String {
     format!("random-seed{GOLDEN_SEED}-{tag}")
 }
 
+/// A random case's name and the RNG its inputs are drawn from, in order.
+pub(crate) fn random_case(function: &str, tag: &str) -> (String, SeedRng) {
+    let name = random_name(tag);
+    let rng = case_rng(function, &name);
+    (name, rng)
+}
+
+/// The number of elements of a shape.
+pub(crate) fn count(shape: &[usize]) -> usize {
+    shape.iter().product()
+}
+
 /// Builds an output map from `(name, tensor)` pairs.
 pub(crate) fn outputs<const N: usize>(pairs: [(&str, HostTensor); N]) -> Outputs {
     pairs.into_iter().map(|(name, tensor)| (name.to_string(), tensor)).collect()

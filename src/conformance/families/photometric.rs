@@ -5,11 +5,11 @@
 //! would otherwise hinge on the rounding of `avg(x^2) - mu^2` on a flat patch, so another
 //! implementation summing in a different order still agrees within the tolerance.
 
-use super::{case_rng, outputs, random_name};
+use super::{count, outputs, random_case};
 use crate::conformance::args::CaseArgs;
 use crate::conformance::format::Tolerance;
 use crate::conformance::registry::{CaseSpec, FunctionSpec, Outputs, ParamDefault};
-use crate::determinism::{SeedRng, uniform_vec};
+use crate::determinism::uniform_vec;
 use crate::error::Result;
 use crate::host::HostTensor;
 use crate::ops::photometric::{self as ops, PhotometricMix};
@@ -235,17 +235,6 @@ fn run_smoothness(args: &CaseArgs<'_>) -> Result<Outputs> {
     Ok(outputs([("loss", finite(args, "loss", HostTensor::scalar_from_tensor(loss))?)]))
 }
 
-/// A random case: its name and the RNG its inputs are drawn from, in order.
-fn random(function: &str, tag: &str) -> (String, SeedRng) {
-    let name = random_name(tag);
-    let rng = case_rng(function, &name);
-    (name, rng)
-}
-
-fn count(shape: &[usize]) -> usize {
-    shape.iter().product()
-}
-
 /// A 0/1 checkerboard of `shape` (NCHW), 1 where `h + w` is even.
 fn checkerboard(shape: [usize; 4]) -> Vec<f32> {
     let [b, c, h, w] = shape;
@@ -263,13 +252,13 @@ fn checkerboard(shape: [usize; 4]) -> Vec<f32> {
 fn cases_ssim() -> Vec<CaseSpec> {
     let id = "ssim_loss";
     let shape = [2, 3, 6, 7];
-    let (name, mut rng) = random(id, "b2c3h6w7");
+    let (name, mut rng) = random_case(id, "b2c3h6w7");
     let x = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
     let y = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
     let small = [1, 3, 4, 5];
-    let (name_identical, mut rng) = random(id, "b1c3h4w5-identical");
+    let (name_identical, mut rng) = random_case(id, "b1c3h4w5-identical");
     let same = uniform_vec(&mut rng, count(&small), 0.0, 1.0);
-    let (name_near, mut rng) = random(id, "b1c3h4w5-offset-2pow-22");
+    let (name_near, mut rng) = random_case(id, "b1c3h4w5-offset-2pow-22");
     let near_x = uniform_vec(&mut rng, count(&small), 0.25, 0.75);
     // A shift far below the C constants: (1 - SSIM)/2 lands within rounding of 0, where the
     // lower clamp acts.
@@ -316,7 +305,7 @@ fn cases_photometric_error() -> Vec<CaseSpec> {
         ("b2c3h5w6-alpha0.5", Some(0.5), None),
         ("b2c3h5w6-l1", None, Some(false)),
     ] {
-        let (name, mut rng) = random(id, tag);
+        let (name, mut rng) = random_case(id, tag);
         let pred = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
         let target = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
         let mut case = CaseSpec::new(name).input("pred", shape.to_vec(), pred).input(
@@ -333,7 +322,7 @@ fn cases_photometric_error() -> Vec<CaseSpec> {
         cases.push(case);
     }
     let small = [1, 3, 3, 4];
-    let (name_identical, mut rng) = random(id, "b1c3h3w4-identical");
+    let (name_identical, mut rng) = random_case(id, "b1c3h3w4-identical");
     let same = uniform_vec(&mut rng, count(&small), 0.0, 1.0);
     cases.push(CaseSpec::new(name_identical).input("pred", small.to_vec(), same.clone()).input(
         "target",
@@ -353,11 +342,11 @@ fn cases_photometric_error() -> Vec<CaseSpec> {
 fn cases_brightness() -> Vec<CaseSpec> {
     let id = "brightness_affine";
     let shape = [2, 3, 3, 4];
-    let (name, mut rng) = random(id, "b2c3h3w4");
+    let (name, mut rng) = random_case(id, "b2c3h3w4");
     let image = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
     let a = uniform_vec(&mut rng, 2, 0.5, 1.5);
     let b = uniform_vec(&mut rng, 2, -0.2, 0.2);
-    let (name_identity, mut rng) = random(id, "b2c3h3w4-identity");
+    let (name_identity, mut rng) = random_case(id, "b2c3h3w4-identity");
     let image_identity = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
     vec![
         CaseSpec::new(name)
@@ -383,7 +372,7 @@ fn cases_weighted_ssim() -> Vec<CaseSpec> {
     let weight_shape = [2, 1, 5, 6];
     let mut cases = Vec::new();
     for (tag, c2) in [("b2c3h5w6", None), ("b2c3h5w6-c2-9e-4", Some(9e-4))] {
-        let (name, mut rng) = random(id, tag);
+        let (name, mut rng) = random_case(id, tag);
         let x = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
         let y = uniform_vec(&mut rng, count(&shape), 0.0, 1.0);
         let weight = uniform_vec(&mut rng, count(&weight_shape), 0.0, 1.0);
@@ -398,7 +387,7 @@ fn cases_weighted_ssim() -> Vec<CaseSpec> {
     }
     let small = [1, 3, 4, 5];
     let small_weight = [1, 1, 4, 5];
-    let (name_identical, mut rng) = random(id, "b1c3h4w5-identical");
+    let (name_identical, mut rng) = random_case(id, "b1c3h4w5-identical");
     let same = uniform_vec(&mut rng, count(&small), 0.0, 1.0);
     let weight_identical = uniform_vec(&mut rng, count(&small_weight), 0.0, 1.0);
     cases.push(
@@ -409,7 +398,7 @@ fn cases_weighted_ssim() -> Vec<CaseSpec> {
     );
     // Weights of zero: only weight_epsilon remains, so the moments are plain box means and
     // avg_weight is exactly 0.
-    let (name_zero, mut rng) = random(id, "b1c3h4w5-zero-weight");
+    let (name_zero, mut rng) = random_case(id, "b1c3h4w5-zero-weight");
     let zx = uniform_vec(&mut rng, count(&small), 0.0, 1.0);
     let zy = uniform_vec(&mut rng, count(&small), 0.0, 1.0);
     cases.push(
@@ -419,7 +408,7 @@ fn cases_weighted_ssim() -> Vec<CaseSpec> {
             .input("weight", small_weight.to_vec(), vec![0.0; count(&small_weight)]),
     );
     // A constant weight: the plain (unweighted) formula on the valid region.
-    let (name_constant_weight, mut rng) = random(id, "b1c3h4w5-constant-weight");
+    let (name_constant_weight, mut rng) = random_case(id, "b1c3h4w5-constant-weight");
     let cx = uniform_vec(&mut rng, count(&small), 0.0, 1.0);
     let cy = uniform_vec(&mut rng, count(&small), 0.0, 1.0);
     cases.push(
@@ -454,7 +443,7 @@ fn cases_weighted_ssim() -> Vec<CaseSpec> {
 fn cases_depth_error_weight() -> Vec<CaseSpec> {
     let id = "depth_error_weight";
     let shape = [2, 1, 4, 5];
-    let (name, mut rng) = random(id, "b2h4w5");
+    let (name, mut rng) = random_case(id, "b2h4w5");
     let warped = uniform_vec(&mut rng, count(&shape), 1.0, 10.0);
     let sampled = uniform_vec(&mut rng, count(&shape), 1.0, 10.0);
     let valid: Vec<f32> = uniform_vec(&mut rng, count(&shape), 0.0, 1.0)
@@ -487,7 +476,7 @@ fn cases_depth_error_weight() -> Vec<CaseSpec> {
 fn cases_mean_normalize() -> Vec<CaseSpec> {
     let id = "mean_normalize";
     let shape = [2, 1, 4, 5];
-    let (name, mut rng) = random(id, "b2h4w5");
+    let (name, mut rng) = random_case(id, "b2h4w5");
     let disp = uniform_vec(&mut rng, count(&shape), 0.01, 10.0);
     vec![
         CaseSpec::new(name).input("disp", shape.to_vec(), disp),
@@ -504,10 +493,10 @@ fn cases_smoothness() -> Vec<CaseSpec> {
     let id = "edge_aware_smoothness";
     let disp_shape = [2, 1, 5, 6];
     let image_shape = [2, 3, 5, 6];
-    let (name, mut rng) = random(id, "b2c3h5w6");
+    let (name, mut rng) = random_case(id, "b2c3h5w6");
     let disp = uniform_vec(&mut rng, count(&disp_shape), 0.0, 2.0);
     let image = uniform_vec(&mut rng, count(&image_shape), 0.0, 1.0);
-    let (name_constant, mut rng) = random(id, "b2c3h5w6-constant-disparity");
+    let (name_constant, mut rng) = random_case(id, "b2c3h5w6-constant-disparity");
     let image_constant = uniform_vec(&mut rng, count(&image_shape), 0.0, 1.0);
     vec![
         CaseSpec::new(name).input("disp", disp_shape.to_vec(), disp).input(
