@@ -8,23 +8,31 @@ use crate::data::generate::generate;
 use crate::data::profile::{DEFAULT_SEED, Profile, parse_resolution};
 use crate::error::Result;
 
+/// The dataset a command renders: profile, seed and resolution.
+#[derive(Debug, clap::Args)]
+pub struct DatasetArgs {
+    /// Preset.
+    #[arg(long, value_enum, default_value = "smoke")]
+    pub profile: Profile,
+    /// Dataset seed.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub seed: u64,
+    /// RGB resolution WIDTHxHEIGHT (multiples of 32); ground truth is twice that.
+    #[arg(long, value_parser = parse_resolution)]
+    pub resolution: Option<(u32, u32)>,
+}
+
 /// `monodepth-repro data <command>`.
 #[derive(Debug, clap::Subcommand)]
 pub enum DataCommand {
     /// Render a synthetic KITTI-format dataset.
     Generate {
-        /// Preset.
-        #[arg(long, value_enum, default_value = "smoke")]
-        profile: Profile,
+        /// Which dataset.
+        #[command(flatten)]
+        dataset: DatasetArgs,
         /// Output directory (must not exist, or be empty).
         #[arg(long)]
         out: PathBuf,
-        /// Dataset seed.
-        #[arg(long, default_value_t = DEFAULT_SEED)]
-        seed: u64,
-        /// RGB resolution WIDTHxHEIGHT (multiples of 32); ground truth is twice that.
-        #[arg(long, value_parser = parse_resolution)]
-        resolution: Option<(u32, u32)>,
     },
     /// Check every file of a dataset against its manifest.json.
     Verify {
@@ -33,18 +41,12 @@ pub enum DataCommand {
     },
     /// Write a few RGB frames, colour-mapped depths and moving-object masks as PNGs.
     Preview {
-        /// Preset.
-        #[arg(long, value_enum, default_value = "smoke")]
-        profile: Profile,
+        /// Which dataset.
+        #[command(flatten)]
+        dataset: DatasetArgs,
         /// Output directory for the PNGs.
         #[arg(long)]
         out: PathBuf,
-        /// Dataset seed.
-        #[arg(long, default_value_t = DEFAULT_SEED)]
-        seed: u64,
-        /// RGB resolution WIDTHxHEIGHT.
-        #[arg(long, value_parser = parse_resolution)]
-        resolution: Option<(u32, u32)>,
         /// Number of drives to preview (one frame each).
         #[arg(long, default_value_t = 4)]
         count: usize,
@@ -57,7 +59,7 @@ pub enum DataCommand {
 /// Runs a `data` command; progress goes to stderr, results to stdout.
 pub fn run(cmd: DataCommand) -> Result<()> {
     match cmd {
-        DataCommand::Generate { profile, out, seed, resolution } => {
+        DataCommand::Generate { dataset: DatasetArgs { profile, seed, resolution }, out } => {
             let spec = profile.spec(seed, resolution)?;
             let bar = ProgressBar::new(spec.frame_count() as u64);
             bar.set_style(
@@ -97,7 +99,12 @@ pub fn run(cmd: DataCommand) -> Result<()> {
             println!("{}: all {n} files match manifest.json", dir.display());
             Ok(())
         }
-        DataCommand::Preview { profile, out, seed, resolution, count, frame } => {
+        DataCommand::Preview {
+            dataset: DatasetArgs { profile, seed, resolution },
+            out,
+            count,
+            frame,
+        } => {
             let spec = profile.spec(seed, resolution)?;
             for path in crate::data::preview::write_previews(&spec, &out, count, frame)? {
                 println!("{}", path.display());

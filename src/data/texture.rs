@@ -75,28 +75,27 @@ fn octave_weight(wavelength: f64, footprint: f64) -> f64 {
 /// ```
 /// with `L = base_wavelength` and `w_k` the band-limit weight of wavelength `L / 2^k`.
 pub fn fbm2(seed: u64, x: f64, y: f64, base_wavelength: f64, octaves: u32, footprint: f64) -> f64 {
-    let mut sum = 0.0;
-    let mut norm = 0.0;
-    let mut amplitude = 1.0;
-    let mut wavelength = base_wavelength;
-    for k in 0..octaves {
-        norm += amplitude;
-        let w = octave_weight(wavelength, footprint);
-        if w == 0.0 {
-            amplitude *= 0.5;
-            continue;
-        }
-        sum += w
-            * amplitude
-            * value_noise2(seed.wrapping_add(k as u64), x / wavelength, y / wavelength);
-        amplitude *= 0.5;
-        wavelength *= 0.5;
-    }
-    if norm == 0.0 { 0.0 } else { sum / norm }
+    fbm(base_wavelength, octaves, footprint, |k, wavelength| {
+        value_noise2(seed.wrapping_add(k as u64), x / wavelength, y / wavelength)
+    })
 }
 
 /// Fractal sum of 3-D value noise (see [`fbm2`]).
 pub fn fbm3(seed: u64, p: [f64; 3], base_wavelength: f64, octaves: u32, footprint: f64) -> f64 {
+    fbm(base_wavelength, octaves, footprint, |k, wavelength| {
+        value_noise3(
+            seed.wrapping_add(k as u64),
+            p[0] / wavelength,
+            p[1] / wavelength,
+            p[2] / wavelength,
+        )
+    })
+}
+
+/// The octave loop shared by [`fbm2`] and [`fbm3`]: `noise(k, wavelength)` is octave `k`.
+/// An octave of weight 0 is skipped without halving the wavelength; every later octave then
+/// has weight 0 as well, so this only saves work (and keeps the pinned checksums).
+fn fbm(base_wavelength: f64, octaves: u32, footprint: f64, noise: impl Fn(u32, f64) -> f64) -> f64 {
     let mut sum = 0.0;
     let mut norm = 0.0;
     let mut amplitude = 1.0;
@@ -108,10 +107,7 @@ pub fn fbm3(seed: u64, p: [f64; 3], base_wavelength: f64, octaves: u32, footprin
             amplitude *= 0.5;
             continue;
         }
-        let s = seed.wrapping_add(k as u64);
-        sum += w
-            * amplitude
-            * value_noise3(s, p[0] / wavelength, p[1] / wavelength, p[2] / wavelength);
+        sum += w * amplitude * noise(k, wavelength);
         amplitude *= 0.5;
         wavelength *= 0.5;
     }
