@@ -8,8 +8,10 @@ mod masks;
 mod metrics;
 mod nn;
 mod photometric;
+mod train;
 
 criterion::criterion_group!(nn_benches, nn::benches);
+criterion::criterion_group!(train_benches, train::benches);
 
 criterion::criterion_main!(
     data::benches,
@@ -18,5 +20,6 @@ criterion::criterion_main!(
     masks::benches,
     metrics::benches,
     nn_benches,
-    photometric::benches
+    photometric::benches,
+    train_benches
 );

@@ -39,6 +39,22 @@ pub enum Error {
         /// What was expected and what was found.
         message: String,
     },
+    /// A training run produced a non-finite loss term; the last good checkpoint is kept.
+    #[error(
+        "row {row}: training diverged at step {step}: the `{term}` loss term is {value}; the last good checkpoint ({checkpoint}) is kept"
+    )]
+    Diverged {
+        /// The experiment row.
+        row: String,
+        /// The optimiser step (0-based) whose loss was not finite.
+        step: u64,
+        /// The first non-finite term.
+        term: String,
+        /// Its value (NaN or infinite).
+        value: f64,
+        /// Where the last good checkpoint is, or "none" before the first.
+        checkpoint: String,
+    },
 }
 
 impl Error {

@@ -8,6 +8,7 @@
 //! | 3.2-3.4 geometry and warping | [`ops::geometry`] | rotations, transforms, projection, sampling, inverse warp |
 //! | 4 evaluation (Eigen protocol) | [`ops::metrics`], [`eval`] | mask, Garg crop, median scaling, seven metrics |
 //! | 5, Tables 2-3 | [`experiment`] | the paper's experiment rows as data |
+//! | 4-5, Tables 2-3 | [`train`] | the seeded training loop, checkpoints, evaluation, report |
 //! | - | [`conformance`] | the golden-file contract (v1), registry, check and verify |
 //! | - | [`determinism`] | ChaCha8 streams, tensor checksums, manifests |
 //!
@@ -23,5 +24,6 @@ pub mod experiment;
 pub mod host;
 pub mod nn;
 pub mod ops;
+pub mod train;
 
 pub use error::{Error, Result};

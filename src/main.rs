@@ -25,6 +25,10 @@ enum Command {
         /// Table number (1: architectures with parameter and multiply-accumulate counts).
         number: u32,
     },
+    /// Train and evaluate rows of the paper's Tables 2 and 3 (`reproduce M3`, `--table 2`).
+    Reproduce(monodepth_repro::train::cli::ReproduceArgs),
+    /// Write the results of every run of a profile into REPRODUCING.md, beside the paper's.
+    Report(monodepth_repro::train::cli::ReportArgs),
     /// The synthetic KITTI-like dataset: generate, verify, preview.
     #[command(subcommand)]
     Data(monodepth_repro::data::cli::DataCommand),
@@ -92,6 +96,15 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             anyhow::bail!(
                 "table {number}: only table 1 is implemented so far (tables 2 and 3 need the training loop)"
             )
+        }
+        Command::Reproduce(args) => {
+            monodepth_repro::train::cli::reproduce(&args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Report(args) => {
+            let out = monodepth_repro::train::report::report(&args)?;
+            println!("wrote the results section of {}", out.display());
+            Ok(ExitCode::SUCCESS)
         }
         Command::Data(command) => {
             monodepth_repro::data::cli::run(command)?;

@@ -13,3 +13,4 @@ mod masks;
 mod metrics;
 mod nn;
 mod photometric;
+mod train;

@@ -7,7 +7,10 @@ use crate::error::{Error, Result};
 pub const DEFAULT_SEED: u64 = 2021;
 
 /// A named preset.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Profile {
     /// 5 short drives at 96x32: a few seconds; used by the tests.
     Smoke,

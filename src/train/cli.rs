@@ -1,0 +1,174 @@
+//! `monodepth-repro reproduce` and `monodepth-repro report`.
+
+use std::path::PathBuf;
+
+use crate::error::{Error, Result};
+use crate::experiment::TableRow;
+use crate::train::config::{DEFAULT_RUN_SEED, TrainConfig, TrainProfile};
+use crate::train::rows::{find_rows, table_rows};
+use crate::train::run::{Checkpoints, RunOptions, RunStatus, run_dir, run_row};
+
+/// Arguments of `reproduce`.
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// Row ids (`M3`, `ResNet-50`, ...); see `--table` for whole tables.
+    pub rows: Vec<String>,
+    /// Every row of paper table 2 or 3.
+    #[arg(long)]
+    pub table: Option<u32>,
+    /// Run size: smoke (seconds), mini (the reproduction), full (paper settings, real KITTI).
+    #[arg(long, value_enum, default_value = "mini")]
+    pub profile: TrainProfile,
+    /// Run seed (initialisation, data order, augmentation, tie noise).
+    #[arg(long, default_value_t = DEFAULT_RUN_SEED)]
+    pub seed: u64,
+    /// Data root (default: data/<preset>-<W>x<H>-seed<N>, generated when missing).
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// Where runs/<profile>/<row>/ are written.
+    #[arg(long, default_value = "runs")]
+    pub runs: PathBuf,
+    /// Continue unfinished runs from their last checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+    /// Train again even if a run directory exists (it is replaced).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Resolves the rows a `reproduce` invocation names.
+///
+/// # Errors
+/// No row and no table, an unknown row id (the valid ids are listed), a bad table number.
+pub fn selected_rows(args: &ReproduceArgs) -> Result<Vec<TableRow>> {
+    let mut rows = find_rows(&args.rows)?;
+    if let Some(table) = args.table {
+        rows.extend(table_rows(table)?);
+    }
+    if rows.is_empty() {
+        return Err(Error::invalid(
+            "reproduce",
+            "expected at least one row id (for example M3) or --table 2|3",
+        ));
+    }
+    Ok(rows)
+}
+
+/// Runs `reproduce`: every selected row in turn. A finished row is skipped (its results are
+/// kept) unless `--force`; an unfinished one needs `--resume` or `--force`.
+///
+/// # Errors
+/// The first row that fails for another reason stops the invocation; a diverging row is
+/// reported at once, the others still run, and the invocation then fails naming every
+/// diverged row.
+pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
+    let rows = selected_rows(args)?;
+    let options = RunOptions {
+        data_dir: args.data.clone(),
+        runs_dir: args.runs.clone(),
+        resume: args.resume,
+        force: args.force,
+        stop_after: None,
+        progress: true,
+        checkpoints: Checkpoints::Periodic,
+    };
+    let mut diverged = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        let config = TrainConfig::resolve(row, args.profile, args.seed)?;
+        let dir = run_dir(&args.runs, &config);
+        if dir.join("checksums.json").exists() && !args.force {
+            eprintln!(
+                "[{}/{}] {}: finished run kept in {} (use --force to train again)",
+                i + 1,
+                rows.len(),
+                row.id,
+                dir.display()
+            );
+            continue;
+        }
+        eprintln!(
+            "[{}/{}] {}: {} steps of batch {} at {}x{} ({} profile, seed {})",
+            i + 1,
+            rows.len(),
+            row.id,
+            config.steps,
+            config.batch_size,
+            config.resolution.0,
+            config.resolution.1,
+            config.profile.name(),
+            config.seed
+        );
+        let status = match run_row(&config, &options) {
+            Ok(status) => status,
+            Err(error @ Error::Diverged { .. }) => {
+                eprintln!("error: {error}");
+                diverged.push(row.id.clone());
+                continue;
+            }
+            Err(error) => return Err(error),
+        };
+        match status {
+            RunStatus::Finished { dir, checksums, metrics, timing } => {
+                let m = metrics.metrics;
+                let p = row.paper;
+                println!("{} ({}):", row.id, dir.display());
+                println!("         abs_rel  sq_rel    rmse  rmse_log      a1      a2      a3");
+                println!(
+                    "  paper {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}",
+                    p.abs_rel, p.sq_rel, p.rmse, p.rmse_log, p.a1, p.a2, p.a3
+                );
+                println!(
+                    "  ours  {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}",
+                    m.abs_rel, m.sq_rel, m.rmse, m.rmse_log, m.a1, m.a2, m.a3
+                );
+                let b = metrics.constant_depth_baseline;
+                println!(
+                    "  const {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}  (constant-depth baseline)",
+                    b.abs_rel, b.sq_rel, b.rmse, b.rmse_log, b.a1, b.a2, b.a3
+                );
+                println!(
+                    "  scale ratio median {:.3}, std {:.3}; {:.1} s training ({:.2} s/step), {:.1} s evaluation",
+                    metrics.ratio_median,
+                    metrics.ratio_std,
+                    timing.train_seconds,
+                    timing.seconds_per_step,
+                    timing.eval_seconds
+                );
+                println!("  sha256 weights     {}", checksums.weights);
+                println!("  sha256 predictions {}", checksums.predictions);
+                println!("  sha256 metrics     {}", checksums.metrics);
+            }
+            RunStatus::Stopped { steps } => println!("{}: stopped after {steps} steps", row.id),
+        }
+    }
+    if diverged.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "reproduce",
+            format!(
+                "{} of {} rows diverged (a non-finite loss; see diverged.json in their run directories): {}",
+                diverged.len(),
+                rows.len(),
+                diverged.join(", ")
+            ),
+        ))
+    }
+}
+
+/// Arguments of `report`.
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// Which runs to report.
+    #[arg(long, value_enum, default_value = "mini")]
+    pub profile: TrainProfile,
+    /// Where the runs are.
+    #[arg(long, default_value = "runs")]
+    pub runs: PathBuf,
+    /// The markdown file whose results section is replaced.
+    #[arg(long, default_value = "REPRODUCING.md")]
+    pub out: PathBuf,
+    /// Where the scale-ratio plot is written.
+    #[arg(long, default_value = "docs")]
+    pub figures: PathBuf,
+}

@@ -1,0 +1,342 @@
+//! A row's resolved training configuration: every setting the loss, the networks, the data
+//! and the optimiser use, derived from the row's settings and the profile. It is written to
+//! `runs/<profile>/<row>/config.json` and pinned by a snapshot per row.
+
+use serde::{Deserialize, Serialize};
+
+use crate::data::profile::{DEFAULT_SEED, Profile};
+use crate::error::{Error, Result};
+use crate::experiment::{DepthEncoder, ExperimentRow, Occlusion, Representation, TableRow};
+use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
+use crate::ops::geometry::CornerAlignment;
+
+/// The default run seed (parameter initialisation, data order, augmentation, tie noise).
+pub const DEFAULT_RUN_SEED: u64 = 2021;
+
+/// How long and how large a run is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainProfile {
+    /// A few steps at the smallest valid resolution (64x64) on the smoke dataset: the tests.
+    Smoke,
+    /// The reproduction on the mini dataset (224x64, batch 4).
+    Mini,
+    /// The paper's settings (640x192, batch 12, 20 epochs) for real KITTI on a bigger machine.
+    Full,
+}
+
+impl TrainProfile {
+    /// Lower-case name (the `runs/<profile>/` folder).
+    pub fn name(self) -> &'static str {
+        match self {
+            TrainProfile::Smoke => "smoke",
+            TrainProfile::Mini => "mini",
+            TrainProfile::Full => "full",
+        }
+    }
+}
+
+/// Where the training data comes from.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DataConfig {
+    /// The synthetic preset generated when the data directory is missing (`None`: real KITTI,
+    /// never generated).
+    pub synthetic: Option<Profile>,
+    /// The dataset seed of the synthetic preset.
+    pub dataset_seed: u64,
+    /// Stored RGB resolution `(width, height)` of the synthetic preset.
+    pub stored_resolution: (u32, u32),
+}
+
+/// Adam and the learning-rate schedule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizerConfig {
+    /// Learning rate (paper: 1e-4).
+    pub learning_rate: f64,
+    /// Adam beta1, beta2 (paper: 0.9, 0.999).
+    pub betas: (f32, f32),
+    /// Adam epsilon (PyTorch's 1e-8; burn's default is 1e-5).
+    pub epsilon: f32,
+    /// From this step on the learning rate is multiplied by `lr_drop_factor`.
+    pub lr_drop_step: Option<u64>,
+    /// The drop factor (monodepth2: 0.1).
+    pub lr_drop_factor: f64,
+}
+
+impl OptimizerConfig {
+    /// The learning rate at `step`.
+    pub fn learning_rate_at(&self, step: u64) -> f64 {
+        match self.lr_drop_step {
+            Some(drop) if step >= drop => self.learning_rate * self.lr_drop_factor,
+            _ => self.learning_rate,
+        }
+    }
+}
+
+/// The motion map's schedule and regulariser weights.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionConfig {
+    /// The residual field is multiplied by 0 up to this step (the motion net is not run).
+    pub start_step: u64,
+    /// ... and by 1 from this step on; linear in between (DML's burn-in ramp).
+    pub full_step: u64,
+    /// Weight of the L1/2 sparsity of the normalised residual field (paper eq. 9).
+    pub sparsity_weight: f64,
+    /// Weight of the group smoothness of the normalised residual field.
+    pub smoothness_weight: f64,
+}
+
+impl MotionConfig {
+    /// The ramp factor at `step`: `clamp((step - start) / (full - start), 0, 1)`.
+    pub fn ramp(&self, step: u64) -> f64 {
+        if step <= self.start_step {
+            0.0
+        } else if step >= self.full_step {
+            1.0
+        } else {
+            (step - self.start_step) as f64 / (self.full_step - self.start_step) as f64
+        }
+    }
+}
+
+/// The uncertainty map's form: `Sigma = scale * sigmoid + offset`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintyConfig {
+    /// 10 (D3VO re-implementation).
+    pub scale: f64,
+    /// 0.1: keeps `log Sigma` bounded below.
+    pub offset: f64,
+}
+
+/// Every constant of the loss.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LossConfig {
+    /// Output scales (monodepth2: 4), each upsampled to full resolution.
+    pub scales: usize,
+    /// Weight of the SSIM (or DW-SSIM) term; L1 gets `1 - ssim_weight` (0.85).
+    pub ssim_weight: f64,
+    /// Edge-aware smoothness weight before the `1 / 2^s` factor (1e-3).
+    pub smoothness_weight: f64,
+    /// Scaled-disparity bounds (0.1, 100).
+    pub min_depth: f64,
+    /// Scaled-disparity bounds (0.1, 100).
+    pub max_depth: f64,
+    /// Depth bounds `(min, max)` applied to the disparity and softplus representations in
+    /// training and evaluation (harness choice, the scaled-disparity bounds 0.1 and 100;
+    /// `None` for scaled disparity, bounded by construction). Without them auto-masked
+    /// softplus rows drift to depth ~e^-38 at the coarse scales and diverge (REPRODUCING.md).
+    pub depth_clamp: Option<(f64, f64)>,
+    /// Weight of the inverse depth variance (1e-6 for disparity and softplus; `None`: off).
+    pub variance_weight: Option<f64>,
+    /// Weight of `sum_f (a_f - 1)^2 + b_f^2` inside the smoothness weight (D3VO: 1e-2).
+    pub brightness_weight: Option<f64>,
+    /// Depth-error weighted SSIM constants `(c2, weight_epsilon)` (9e-6, 0.01); `None`: SSIM.
+    pub dw_ssim: Option<(f64, f64)>,
+    /// Uncertainty form; `None`: off.
+    pub uncertainty: Option<UncertaintyConfig>,
+    /// Std of the auto-mask tie noise on the identity errors (1e-5); `None`: no auto-mask.
+    pub auto_mask_noise: Option<f64>,
+    /// Added to the error of a source the depth-consistency mask rejects before the minimum
+    /// over sources (rows with both MR and DC).
+    pub occluded_penalty: f64,
+    /// Motion map; `None`: off.
+    pub motion: Option<MotionConfig>,
+    /// Grid-sampling convention of the warp.
+    pub alignment: CornerAlignment,
+}
+
+/// The complete configuration of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    /// The paper's row id.
+    pub row: String,
+    /// The row's settings in the paper's vocabulary.
+    pub settings: ExperimentRow,
+    /// The profile.
+    pub profile: TrainProfile,
+    /// The run seed.
+    pub seed: u64,
+    /// The data.
+    pub data: DataConfig,
+    /// Training resolution `(width, height)`.
+    pub resolution: (u32, u32),
+    /// Samples per step.
+    pub batch_size: usize,
+    /// Optimiser steps.
+    pub steps: u64,
+    /// A checkpoint is written every this many steps (and at the end).
+    pub checkpoint_every: u64,
+    /// Test images per evaluation forward pass.
+    pub eval_batch_size: usize,
+    /// How many colour-mapped test predictions are written.
+    pub depth_pngs: usize,
+    /// The depth encoder.
+    pub encoder: EncoderKind,
+    /// The depth decoder's output activation.
+    pub depth_head: DepthHead,
+    /// The decoder's uncertainty channel.
+    pub uncertainty_channel: UncertaintyChannel,
+    /// The pose net's brightness head.
+    pub brightness_head: BrightnessHead,
+    /// Adam and the schedule.
+    pub optimizer: OptimizerConfig,
+    /// The loss.
+    pub loss: LossConfig,
+}
+
+impl TrainConfig {
+    /// Resolves `row` under `profile` with run seed `seed`.
+    ///
+    /// # Errors
+    /// If the row's settings are impossible ([`ExperimentRow::validate`]).
+    pub fn resolve(row: &TableRow, profile: TrainProfile, seed: u64) -> Result<TrainConfig> {
+        let s = row.settings;
+        s.validate().map_err(|message| Error::invalid(format!("row {}", row.id), message))?;
+        let (resolution, batch_size, steps, checkpoint_every, data) = match profile {
+            TrainProfile::Smoke => {
+                let data = DataConfig {
+                    synthetic: Some(Profile::Smoke),
+                    dataset_seed: DEFAULT_SEED,
+                    stored_resolution: (64, 64),
+                };
+                ((64, 64), 2, 2, 2, data)
+            }
+            TrainProfile::Mini => {
+                let data = DataConfig {
+                    synthetic: Some(Profile::Mini),
+                    dataset_seed: DEFAULT_SEED,
+                    stored_resolution: Profile::Mini.default_resolution(),
+                };
+                (Profile::Mini.default_resolution(), 4, MINI_STEPS, 20, data)
+            }
+            TrainProfile::Full => {
+                let data = DataConfig {
+                    synthetic: None,
+                    dataset_seed: DEFAULT_SEED,
+                    stored_resolution: (1242, 375),
+                };
+                // monodepth2: 39,810 // 12 = 3,317 steps per epoch, 20 epochs.
+                ((640, 192), 12, 3317 * 20, 1000, data)
+            }
+        };
+        let lr_drop_step = match profile {
+            // The scheduler steps at the start of each epoch: epochs 0-13 at 1e-4.
+            TrainProfile::Full => Some(3317 * 14),
+            _ => None,
+        };
+        let motion = s.motion_map.then(|| {
+            // The paper: "after a few training epochs". Off for the first half, ramped to
+            // full over the next quarter (DML ramps 10k -> 20k steps of 20k+).
+            let (start_step, full_step) = match profile {
+                TrainProfile::Smoke => (0, 2),
+                _ => (steps / 2, steps * 3 / 4),
+            };
+            MotionConfig {
+                start_step,
+                full_step,
+                sparsity_weight: MOTION_SPARSITY_WEIGHT,
+                smoothness_weight: MOTION_SMOOTHNESS_WEIGHT,
+            }
+        });
+        let loss = LossConfig {
+            scales: 4,
+            ssim_weight: 0.85,
+            smoothness_weight: 1e-3,
+            min_depth: 0.1,
+            max_depth: 100.0,
+            depth_clamp: match s.representation {
+                Representation::Disparity | Representation::Softplus => Some((0.1, 100.0)),
+                Representation::ScaledDisparity => None,
+            },
+            variance_weight: match s.representation {
+                Representation::Disparity | Representation::Softplus => Some(1e-6),
+                Representation::ScaledDisparity => None,
+            },
+            brightness_weight: s.brightness_transform.then_some(1e-2),
+            dw_ssim: s.dw_ssim.then_some((9e-6, 0.01)),
+            uncertainty: s.uncertainty.then_some(UncertaintyConfig { scale: 10.0, offset: 0.1 }),
+            auto_mask_noise: s.auto_mask.then_some(1e-5),
+            occluded_penalty: OCCLUDED_PENALTY,
+            motion,
+            alignment: CornerAlignment::Aligned,
+        };
+        Ok(TrainConfig {
+            row: row.id.clone(),
+            settings: s,
+            profile,
+            seed,
+            data,
+            resolution,
+            batch_size,
+            steps,
+            checkpoint_every,
+            eval_batch_size: 4,
+            depth_pngs: 3,
+            encoder: encoder_kind(s.depth_encoder),
+            depth_head: match s.representation {
+                Representation::Softplus => DepthHead::Raw,
+                Representation::Disparity | Representation::ScaledDisparity => DepthHead::Sigmoid,
+            },
+            uncertainty_channel: if s.uncertainty {
+                UncertaintyChannel::Sigmoid
+            } else {
+                UncertaintyChannel::Absent
+            },
+            brightness_head: if s.brightness_transform {
+                BrightnessHead::Affine
+            } else {
+                BrightnessHead::Absent
+            },
+            optimizer: OptimizerConfig {
+                learning_rate: 1e-4,
+                betas: (0.9, 0.999),
+                epsilon: 1e-8,
+                lr_drop_step,
+                lr_drop_factor: 0.1,
+            },
+            loss,
+        })
+    }
+
+    /// Whether the depth net must also predict the source frames' depth at `step`: depth
+    /// consistency and DW-SSIM always need it, the motion net once its ramp has started.
+    pub fn needs_source_depth(&self, step: u64) -> bool {
+        self.settings.occlusion == Occlusion::DepthConsistency
+            || self.settings.occlusion == Occlusion::Both
+            || self.settings.dw_ssim
+            || self.loss.motion.is_some_and(|m| m.ramp(step) > 0.0)
+    }
+}
+
+/// Optimiser steps of the mini profile: what the time budget of issue 6 allows (Table 2's
+/// 33 rows in 4 hours on 2 cores; REPRODUCING.md section 6 shows where a step's time goes).
+pub const MINI_STEPS: u64 = 60;
+/// Harness choice: DML's effective motion weights (2 x 0.2 drift, 2 x 1.0 smoothing) scaled
+/// by 1/5, the ratio of monodepth2's photometric coefficient (1) to DML's (3 + 2).
+pub const MOTION_SPARSITY_WEIGHT: f64 = 0.08;
+/// See [`MOTION_SPARSITY_WEIGHT`].
+pub const MOTION_SMOOTHNESS_WEIGHT: f64 = 0.4;
+/// Larger than any photometric error (they lie in [0, 1] for images in [0, 1]).
+pub const OCCLUDED_PENALTY: f64 = 10.0;
+
+/// The network variant of an experiment row's encoder.
+pub fn encoder_kind(encoder: DepthEncoder) -> EncoderKind {
+    match encoder {
+        DepthEncoder::Resnet18 => EncoderKind::ResNet18,
+        DepthEncoder::Resnet50 => EncoderKind::ResNet50,
+        DepthEncoder::Resnet101 => EncoderKind::ResNet101,
+        DepthEncoder::Deresnet18 => EncoderKind::DeResNet18,
+        DepthEncoder::Deresnet50 => EncoderKind::DeResNet50,
+        DepthEncoder::Deresnet101 => EncoderKind::DeResNet101,
+        DepthEncoder::EfficientnetB0 => EncoderKind::EfficientNetB0,
+        DepthEncoder::EfficientnetB1 => EncoderKind::EfficientNetB1,
+        DepthEncoder::EfficientnetB2 => EncoderKind::EfficientNetB2,
+        DepthEncoder::EfficientnetB4 => EncoderKind::EfficientNetB4,
+    }
+}

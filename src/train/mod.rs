@@ -1,0 +1,38 @@
+//! The seeded training loop that reproduces the rows of the paper's Tables 2 and 3.
+//!
+//! # Map
+//! | module | what |
+//! |---|---|
+//! | [`rows`] | the paper's rows, embedded from `fixtures/experiments/` |
+//! | [`config`] | a row's resolved configuration under a profile (smoke, mini, full) |
+//! | [`model`] | depth encoder + decoder, pose net, motion net as one module |
+//! | [`loss`] | the loss of a step, composed from [`crate::ops`] |
+//! | [`data`] | the run's data directory: generated, manifest-checked |
+//! | [`checkpoint`] | model, Adam state and run state; resume |
+//! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
+//! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
+//! | [`fingerprint`] | the CPU features that pinned checksums depend on |
+//! | [`report`] | result tables and the scale-ratio plot in REPRODUCING.md |
+//! | [`cli`] | `reproduce` and `report` |
+//!
+//! # Determinism
+//! One run seed drives parameter initialisation (per-parameter ChaCha8 streams), the data
+//! order (`rng(seed, "shuffle", epoch)`), augmentation (`(seed, epoch, sample)`) and the
+//! auto-mask tie noise (`rng(seed, "train/tie_noise", 4 step + scale)`). Nothing depends on
+//! time, thread count or hash order; every reduction over a large tensor goes dimension by
+//! dimension (see `shared/burn-notes.md`).
+
+pub mod checkpoint;
+pub mod cli;
+pub mod config;
+pub mod data;
+pub mod evaluate;
+pub mod fingerprint;
+pub mod loss;
+pub mod model;
+pub mod report;
+pub mod rows;
+pub mod run;
+
+pub use config::{TrainConfig, TrainProfile};
+pub use run::{RunChecksums, RunOptions, RunStatus, run_row};

@@ -1,0 +1,205 @@
+//! `monodepth-repro report`: the results of every run of a profile beside the paper's
+//! numbers, written into REPRODUCING.md between two markers, and the scale-ratio plot (the
+//! paper's Fig. 4) as a PNG.
+//!
+//! The plot is drawn with the `image` crate (no font is available offline to label axes, so
+//! plotters was not used): one column per row in table order, a dot at the median scale
+//! ratio and a bar of +- one std of ratio / median around it; grey lines every 0.5 of the
+//! ratio. The markdown table next to it gives each column's row id and numbers.
+
+use std::path::{Path, PathBuf};
+
+use crate::conformance::write::write_atomic;
+use crate::data::kitti_format::encode_rgb_png;
+use crate::error::{Error, Result};
+use crate::experiment::TableRow;
+use crate::train::cli::ReportArgs;
+use crate::train::config::TrainProfile;
+use crate::train::evaluate::RunMetrics;
+use crate::train::rows::all_rows;
+use crate::train::run::{RunChecksums, Timing};
+
+/// The first line of the generated section.
+pub const BEGIN: &str = "<!-- results:begin (written by `monodepth-repro report`; do not edit) -->";
+/// The last line of the generated section.
+pub const END: &str = "<!-- results:end -->";
+
+/// One row's results, if its run finished.
+#[derive(Debug, Clone)]
+pub struct RowResult {
+    /// The paper row.
+    pub row: TableRow,
+    /// Metrics, checksums and timing of a finished run.
+    pub run: Option<(RunMetrics, RunChecksums, Option<Timing>)>,
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let bytes = crate::data::io::read(path)?;
+    serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
+}
+
+/// Reads every row's run of `profile` under `runs`.
+///
+/// # Errors
+/// A finished run whose files do not parse.
+pub fn collect(runs: &Path, profile: TrainProfile) -> Result<Vec<RowResult>> {
+    all_rows()
+        .into_iter()
+        .map(|row| {
+            let dir = runs.join(profile.name()).join(&row.id);
+            let checksums_path = dir.join("checksums.json");
+            let run = if checksums_path.is_file() {
+                let timing_path = dir.join("timing.json");
+                let timing =
+                    if timing_path.is_file() { Some(read_json(&timing_path)?) } else { None };
+                Some((read_json(&dir.join("metrics.json"))?, read_json(&checksums_path)?, timing))
+            } else {
+                None
+            };
+            Ok(RowResult { row, run })
+        })
+        .collect()
+}
+
+/// The markdown section (between [`BEGIN`] and [`END`]).
+pub fn render(results: &[RowResult], profile: TrainProfile, plot: Option<&str>) -> String {
+    let mut out = format!("{BEGIN}\n\n");
+    let finished = results.iter().filter(|r| r.run.is_some()).count();
+    out.push_str(&format!(
+        "Profile `{}`: {finished} of {} rows finished. Each row: the paper's metrics (P) and ours \
+         (O); `const` is the constant-depth baseline on the same test images; checksums are the \
+         first 12 hex digits of sha256 (full values in `runs/{}/<row>/checksums.json`).\n\n",
+        profile.name(),
+        results.len(),
+        profile.name()
+    ));
+    out.push_str("| # | row | | abs_rel | sq_rel | rmse | rmse_log | a1 | a2 | a3 | ratio med / std | steps | s/step | weights | predictions |\n");
+    out.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (i, r) in results.iter().enumerate() {
+        let p = r.row.paper;
+        out.push_str(&format!(
+            "| {} | {} | P | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | | | | | |\n",
+            i + 1,
+            r.row.id,
+            p.abs_rel,
+            p.sq_rel,
+            p.rmse,
+            p.rmse_log,
+            p.a1,
+            p.a2,
+            p.a3
+        ));
+        match &r.run {
+            Some((m, c, t)) => {
+                let e = m.metrics;
+                let per_step = t.map(|t| format!("{:.2}", t.seconds_per_step)).unwrap_or_default();
+                out.push_str(&format!(
+                    "| | | O | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {} | {} | `{}` | `{}` |\n",
+                    e.abs_rel, e.sq_rel, e.rmse, e.rmse_log, e.a1, e.a2, e.a3,
+                    m.ratio_median, m.ratio_std, m.steps, per_step, &c.weights[..12], &c.predictions[..12]
+                ));
+            }
+            None => out.push_str("| | | O | not run | | | | | | | | | | | |\n"),
+        }
+    }
+    if let Some((m, _, _)) = results.iter().find_map(|r| r.run.as_ref()) {
+        let b = m.constant_depth_baseline;
+        out.push_str(&format!(
+            "| | const | | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | | | | | |\n",
+            b.abs_rel, b.sq_rel, b.rmse, b.rmse_log, b.a1, b.a2, b.a3
+        ));
+    }
+    if let Some(plot) = plot {
+        out.push_str(&format!(
+            "\n![Scale ratios per row: dot = median, bar = +- std of ratio / median; columns in the order of the table]({plot})\n"
+        ));
+    }
+    out.push_str(&format!("\n{END}\n"));
+    out
+}
+
+/// The scale-ratio plot as PNG bytes; `None` when no row has finished.
+///
+/// # Errors
+/// PNG encoding.
+pub fn scale_ratio_plot(results: &[RowResult]) -> Result<Option<Vec<u8>>> {
+    let points: Vec<Option<(f64, f64)>> = results
+        .iter()
+        .map(|r| r.run.as_ref().map(|(m, _, _)| (m.ratio_median as f64, m.ratio_std as f64)))
+        .collect();
+    let finished: Vec<(f64, f64)> = points.iter().flatten().copied().collect();
+    if finished.is_empty() {
+        return Ok(None);
+    }
+    let lo = finished.iter().map(|(m, s)| m * (1.0 - s)).fold(f64::INFINITY, f64::min).max(0.0);
+    let hi = finished.iter().map(|(m, s)| m * (1.0 + s)).fold(0.0, f64::max);
+    let (lo, hi) = ((lo * 2.0).floor() / 2.0, (hi * 2.0).ceil() / 2.0 + 0.5);
+    let (col, margin, height) = (16usize, 20usize, 320usize);
+    let width = 2 * margin + col * points.len();
+    let mut pixels = vec![[255u8; 3]; width * height];
+    let y_of = |v: f64| {
+        let t = (v - lo) / (hi - lo).max(1e-9);
+        (margin as f64 + (1.0 - t) * (height - 2 * margin) as f64).round() as usize
+    };
+    let mut grid = lo;
+    while grid <= hi + 1e-9 {
+        let y = y_of(grid).min(height - 1);
+        for x in margin..width - margin {
+            pixels[y * width + x] = [210, 210, 210];
+        }
+        grid += 0.5;
+    }
+    for (i, point) in points.iter().enumerate() {
+        let Some((median, std)) = point else { continue };
+        let x = margin + col * i + col / 2;
+        let (top, bottom) = (y_of(median * (1.0 + std)), y_of(median * (1.0 - std)));
+        for y in top.min(height - 1)..=bottom.min(height - 1) {
+            pixels[y * width + x] = [40, 90, 200];
+        }
+        let y = y_of(*median);
+        for dy in -2i64..=2 {
+            for dx in -2i64..=2 {
+                let (px, py) = (x as i64 + dx, y as i64 + dy);
+                if px >= 0 && py >= 0 && (px as usize) < width && (py as usize) < height {
+                    pixels[py as usize * width + px as usize] = [200, 40, 40];
+                }
+            }
+        }
+    }
+    Ok(Some(encode_rgb_png(width as u32, height as u32, &pixels)?))
+}
+
+/// Replaces (or appends) the results section of `text`.
+pub fn splice(text: &str, section: &str) -> String {
+    match (text.find(BEGIN), text.find(END)) {
+        (Some(begin), Some(end)) if end > begin => {
+            let after = &text[end + END.len()..];
+            format!("{}{}{}", &text[..begin], section.trim_end(), after)
+        }
+        _ => format!("{}\n{}", text.trim_end_matches('\n').to_string() + "\n", section),
+    }
+}
+
+/// Runs `report`.
+///
+/// # Errors
+/// Unreadable run files or an unwritable output.
+pub fn report(args: &ReportArgs) -> Result<PathBuf> {
+    let results = collect(&args.runs, args.profile)?;
+    let plot_path = args.figures.join(format!("scale_ratios_{}.png", args.profile.name()));
+    let plot = match scale_ratio_plot(&results)? {
+        Some(png) => {
+            write_atomic(&plot_path, &png)?;
+            Some(plot_path.display().to_string())
+        }
+        None => None,
+    };
+    let section = render(&results, args.profile, plot.as_deref());
+    let text = if args.out.exists() {
+        String::from_utf8_lossy(&crate::data::io::read(&args.out)?).into_owned()
+    } else {
+        String::new()
+    };
+    write_atomic(&args.out, splice(&text, &section).as_bytes())?;
+    Ok(args.out.clone())
+}

@@ -1,0 +1,344 @@
+//! One training run of one row: data, networks, the seeded loop with checkpoints and the
+//! divergence guard, evaluation, and the outputs in `runs/<profile>/<row>/`.
+//!
+//! # Outputs (all written atomically)
+//! | file | what | checksummed |
+//! |---|---|---|
+//! | `config.json` | the resolved [`TrainConfig`] | - |
+//! | `loss.csv` | step, learning rate, total and every term | - |
+//! | `metrics.json` | [`RunMetrics`]: seven metrics, scale ratios, baseline | yes |
+//! | `checksums.json` | [`RunChecksums`]: weights, test predictions, metrics file, CPU | - |
+//! | `depth_<i>.png` | colour-mapped test predictions | - |
+//! | `timing.json` | wall time per phase (varies run to run; not checksummed) | - |
+//! | `checkpoint/` | the last checkpoint (the final one holds the trained weights) | - |
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+
+use crate::backend::{autodiff_device, default_device};
+use crate::conformance::write::write_atomic;
+use crate::data::layout::split_path;
+use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions, epoch_batches};
+use crate::determinism::checksum_bytes;
+use crate::error::{Error, Result};
+use crate::train::checkpoint::{self, LossRow, RunState};
+use crate::train::config::TrainConfig;
+use crate::train::data::prepare_data;
+use crate::train::evaluate::{RunMetrics, depth_png, predict, run_metrics, test_set};
+use crate::train::fingerprint::cpu_fingerprint;
+use crate::train::loss::{LossTerms, StepFrames, step_loss};
+use crate::train::model::Model;
+
+/// How a run is carried out (not part of its configuration: none of this changes results).
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The data root; `None`: `data/<preset>-<W>x<H>` under the current directory.
+    pub data_dir: Option<PathBuf>,
+    /// Where `<profile>/<row>/` is written.
+    pub runs_dir: PathBuf,
+    /// Continue from the run directory's last checkpoint.
+    pub resume: bool,
+    /// Replace an existing run directory.
+    pub force: bool,
+    /// Stop (as if interrupted) after this many steps, keeping the checkpoint: tests of resume.
+    pub stop_after: Option<u64>,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+    /// Whether checkpoints are written.
+    pub checkpoints: Checkpoints,
+}
+
+/// Whether a run writes checkpoints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Checkpoints {
+    /// Every `checkpoint_every` steps, at the end, and when stopped (the CLI).
+    Periodic,
+    /// Never (tests that only need checksums: a motion-map row's checkpoint is ~800 MB).
+    Off,
+}
+
+/// sha256 values of a finished run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunChecksums {
+    /// The final weights (sorted per-tensor checksums of every parameter and statistic).
+    pub weights: String,
+    /// All test predictions (disparity at the training resolution), in split order.
+    pub predictions: String,
+    /// The bytes of `metrics.json`.
+    pub metrics: String,
+    /// The CPU the run computed on ([`cpu_fingerprint`]).
+    pub cpu: String,
+}
+
+/// Wall times of a run, seconds (not deterministic; kept out of the checksums).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    /// Training steps run by this invocation.
+    pub steps_run: u64,
+    /// Their wall time.
+    pub train_seconds: f64,
+    /// Mean wall time per step.
+    pub seconds_per_step: f64,
+    /// Prediction and metrics.
+    pub eval_seconds: f64,
+}
+
+/// `<run>/diverged.json`: written when a run stops on a non-finite loss.
+pub const DIVERGED_FILE: &str = "diverged.json";
+
+/// The content of [`DIVERGED_FILE`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Divergence {
+    /// The first step whose loss was not finite.
+    pub step: u64,
+    /// The first non-finite term.
+    pub term: String,
+    /// Its value as text (`NaN`, `inf`).
+    pub value: String,
+}
+
+/// The result of [`run_row`].
+#[derive(Debug, Clone)]
+pub enum RunStatus {
+    /// Trained and evaluated.
+    Finished {
+        /// The run directory.
+        dir: PathBuf,
+        /// Its checksums.
+        checksums: RunChecksums,
+        /// Its metrics.
+        metrics: Box<RunMetrics>,
+        /// Its wall times.
+        timing: Timing,
+    },
+    /// Stopped by [`RunOptions::stop_after`] with a checkpoint after `steps` steps.
+    Stopped {
+        /// Steps done.
+        steps: u64,
+    },
+}
+
+/// `<runs>/<profile>/<row>`.
+pub fn run_dir(runs_dir: &Path, config: &TrainConfig) -> PathBuf {
+    runs_dir.join(config.profile.name()).join(&config.row)
+}
+
+/// Trains and evaluates one row.
+///
+/// # Errors
+/// An existing run directory without `--force`/`--resume`, a bad data directory or
+/// manifest, a resumed checkpoint of other settings, a non-finite loss ([`Error::Diverged`]),
+/// or any I/O failure.
+pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> {
+    let dir = run_dir(&options.runs_dir, config);
+    prepare_run_dir(&dir, config, options)?;
+    let root = prepare_data(config, options.data_dir.as_deref(), options.progress)?;
+    let (width, height) = config.resolution;
+    let train = KittiDataset::open(
+        &root,
+        &split_path(&root, "train"),
+        LoaderOptions { width, height, frames: FrameSet::Triplet },
+    )?;
+    let test = test_set(&root, config)?;
+    let batches_per_epoch = train.len() / config.batch_size;
+    if batches_per_epoch == 0 {
+        return Err(Error::invalid(
+            train.split_file().display().to_string(),
+            format!(
+                "expected at least {} training samples (one batch), found {}",
+                config.batch_size,
+                train.len()
+            ),
+        ));
+    }
+
+    let device = autodiff_device();
+    let optim = adam(config);
+    let (mut model, mut optim, mut state) = match checkpoint::latest(&dir) {
+        Some(ckpt) if options.resume => checkpoint::load(&ckpt, config, optim, &device)?,
+        _ => (Model::new(config, &device), optim, RunState { next_step: 0, losses: Vec::new() }),
+    };
+    let names = LossTerms::names(config);
+    let bar = progress_bar(config, state.next_step, options.progress);
+    let started = Instant::now();
+    let first_step = state.next_step;
+    while state.next_step < config.steps {
+        let step = state.next_step;
+        let epoch = step / batches_per_epoch as u64;
+        let batches = epoch_batches(config.seed, epoch, train.len(), config.batch_size);
+        let indices = &batches[(step % batches_per_epoch as u64) as usize];
+        let batch = train.batch(indices, config.seed, epoch, AugmentMode::Train, &device)?;
+        let frames = StepFrames { color: batch.color, color_aug: batch.color_aug };
+        let terms = step_loss(&model, config, &frames, step)?;
+        let values = match finite_terms(config, &dir, step, &terms) {
+            Ok(values) => values,
+            Err(error) => {
+                bar.abandon_with_message(format!("diverged at step {step}"));
+                write_atomic(&dir.join("loss.csv"), loss_csv(&names, &state.losses).as_bytes())?;
+                if let Error::Diverged { step, term, value, .. } = &error {
+                    let record =
+                        Divergence { step: *step, term: term.clone(), value: value.to_string() };
+                    let json = serde_json::to_vec_pretty(&record).expect("json");
+                    write_atomic(&dir.join(DIVERGED_FILE), &json)?;
+                }
+                return Err(error);
+            }
+        };
+        let total = terms.total();
+        let learning_rate = config.optimizer.learning_rate_at(step);
+        let grads = GradientsParams::from_grads(total.backward(), &model);
+        model = optim.step(learning_rate, model, grads);
+        let total: f64 = values.iter().sum();
+        bar.set_message(format!("loss {total:.4}"));
+        bar.inc(1);
+        state.losses.push(LossRow { step, learning_rate, total, terms: values });
+        state.next_step += 1;
+        let done = state.next_step;
+        let stopping = options.stop_after == Some(done) && done < config.steps;
+        if done % config.checkpoint_every == 0 || done == config.steps || stopping {
+            if options.checkpoints == Checkpoints::Periodic {
+                checkpoint::save(&dir, &model, &optim, &state)?;
+            }
+            write_atomic(&dir.join("loss.csv"), loss_csv(&names, &state.losses).as_bytes())?;
+        }
+        if stopping {
+            bar.abandon_with_message(format!("stopped after step {done}"));
+            return Ok(RunStatus::Stopped { steps: done });
+        }
+    }
+    let train_seconds = started.elapsed().as_secs_f64();
+    bar.finish_with_message("trained; evaluating");
+
+    let eval_started = Instant::now();
+    let model = model.valid();
+    let predictions = predict(&model, config, &test, &default_device())?;
+    let metrics = run_metrics(config, &test, &predictions)?;
+    let metrics_json = serde_json::to_vec_pretty(&metrics).expect("metrics serialise");
+    write_atomic(&dir.join("metrics.json"), &metrics_json)?;
+    for (i, disp) in predictions.disparity.iter().take(config.depth_pngs).enumerate() {
+        write_atomic(&dir.join(format!("depth_{i}.png")), &depth_png(disp)?)?;
+    }
+    let checksums = RunChecksums {
+        weights: model.weights_checksum().0,
+        predictions: predictions.checksum(),
+        metrics: checksum_bytes(&metrics_json),
+        cpu: cpu_fingerprint(),
+    };
+    let steps_run = config.steps - first_step;
+    let timing = Timing {
+        steps_run,
+        train_seconds,
+        seconds_per_step: if steps_run > 0 { train_seconds / steps_run as f64 } else { 0.0 },
+        eval_seconds: eval_started.elapsed().as_secs_f64(),
+    };
+    write_atomic(&dir.join("timing.json"), &serde_json::to_vec_pretty(&timing).expect("json"))?;
+    write_atomic(
+        &dir.join("checksums.json"),
+        &serde_json::to_vec_pretty(&checksums).expect("json"),
+    )?;
+    Ok(RunStatus::Finished { dir, checksums, metrics: Box::new(metrics), timing })
+}
+
+/// Refuses to overwrite a run, checks a resumed run's configuration, writes `config.json`.
+fn prepare_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Result<()> {
+    let config_path = dir.join("config.json");
+    let config_json = serde_json::to_vec_pretty(config).expect("config serialises");
+    if dir.exists() {
+        if options.force {
+            std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, "removing", e))?;
+        } else if options.resume {
+            let existing = crate::data::io::read(&config_path)?;
+            if existing != config_json {
+                return Err(Error::invalid(
+                    config_path.display().to_string(),
+                    "expected the configuration of the run being resumed, found a different one (other seed, profile or code version); use --force to start over",
+                ));
+            }
+            std::fs::remove_file(dir.join("checksums.json")).ok();
+        } else {
+            let finished = dir.join("checksums.json").exists();
+            return Err(Error::invalid(
+                dir.display().to_string(),
+                if finished {
+                    "a finished run exists here; use --force to train it again"
+                } else {
+                    "an unfinished run exists here; use --resume to continue it or --force to start over"
+                },
+            ));
+        }
+    }
+    write_atomic(&config_path, &config_json)
+}
+
+/// Host values of every term; the first non-finite one stops the run.
+fn finite_terms(
+    config: &TrainConfig,
+    dir: &Path,
+    step: u64,
+    terms: &LossTerms,
+) -> Result<Vec<f64>> {
+    let mut values = Vec::with_capacity(terms.terms.len());
+    for (name, term) in &terms.terms {
+        let value: f64 = term.clone().into_scalar::<f32>() as f64;
+        if !value.is_finite() {
+            let checkpoint = match checkpoint::latest(dir) {
+                Some(path) => path.display().to_string(),
+                None => "none: the run diverged before its first checkpoint".to_string(),
+            };
+            return Err(Error::Diverged {
+                row: config.row.clone(),
+                step,
+                term: (*name).to_string(),
+                value,
+                checkpoint,
+            });
+        }
+        values.push(value);
+    }
+    Ok(values)
+}
+
+fn adam(config: &TrainConfig) -> ModuleOptimizer {
+    let o = &config.optimizer;
+    AdamConfig::new().with_beta_1(o.betas.0).with_beta_2(o.betas.1).with_epsilon(o.epsilon).init()
+}
+
+/// `step,learning_rate,total,<terms>` lines.
+pub fn loss_csv(names: &[&str], rows: &[LossRow]) -> String {
+    let mut out = format!("step,learning_rate,total,{}\n", names.join(","));
+    for row in rows {
+        let terms: Vec<String> = row.terms.iter().map(|v| format!("{v:e}")).collect();
+        out.push_str(&format!(
+            "{},{:e},{:e},{}\n",
+            row.step,
+            row.learning_rate,
+            row.total,
+            terms.join(",")
+        ));
+    }
+    out
+}
+
+fn progress_bar(config: &TrainConfig, done: u64, visible: bool) -> ProgressBar {
+    if !visible {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(config.steps).with_position(done);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix:>10} [{bar:30}] {pos}/{len} steps, {elapsed} elapsed, ETA {eta} {msg}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_prefix(config.row.clone());
+    bar.reset_eta();
+    bar
+}

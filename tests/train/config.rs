@@ -1,0 +1,62 @@
+//! Every row's resolved configuration is pinned; the full profile at least builds.
+
+use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::train::rows::{all_rows, find_rows};
+use monodepth_repro::train::{TrainConfig, TrainProfile};
+
+#[test]
+fn snapshot_of_every_rows_resolved_mini_configuration() {
+    let configs: Vec<TrainConfig> = all_rows()
+        .iter()
+        .map(|row| TrainConfig::resolve(row, TrainProfile::Mini, DEFAULT_RUN_SEED).unwrap())
+        .collect();
+    assert_eq!(configs.len(), 43);
+    crate::snapshot!(
+        "train_resolved_configs_mini",
+        serde_json::to_string_pretty(&configs).unwrap()
+    );
+}
+
+#[test]
+fn the_paper_switches_reach_the_loss() {
+    let resolve = |id: &str| TrainConfig::resolve(&super::row(id), TrainProfile::Mini, 7).unwrap();
+    // Variance loss for disparity and softplus only (paper section 3.1).
+    assert_eq!(resolve("R0").loss.variance_weight, Some(1e-6));
+    assert_eq!(resolve("S0").loss.variance_weight, None);
+    assert_eq!(resolve("L0").loss.variance_weight, Some(1e-6));
+    assert!(resolve("R3").loss.brightness_weight.is_some());
+    assert!(resolve("R4").loss.dw_ssim.is_some() && resolve("R4").loss.auto_mask_noise.is_some());
+    assert!(resolve("M2").loss.uncertainty.is_some());
+    let m3 = resolve("M3");
+    let motion = m3.loss.motion.unwrap();
+    assert!(motion.start_step > 0 && motion.full_step > motion.start_step);
+    assert_eq!(motion.ramp(motion.start_step), 0.0);
+    assert_eq!(motion.ramp(motion.full_step), 1.0);
+    assert!(!resolve("M0").needs_source_depth(0) && resolve("D0").needs_source_depth(0));
+    assert!(!m3.needs_source_depth(motion.start_step));
+    assert!(m3.needs_source_depth(motion.start_step + 1));
+    assert_eq!(m3.seed, 7);
+    let effnet = resolve("EfficientNet-B4");
+    assert_eq!(effnet.settings.motion_map, m3.settings.motion_map);
+    assert_ne!(effnet.encoder, m3.encoder);
+}
+
+#[test]
+fn the_full_profile_builds_the_papers_settings() {
+    let config = TrainConfig::resolve(&super::row("M3"), TrainProfile::Full, 1).unwrap();
+    assert_eq!(config.resolution, (640, 192));
+    assert_eq!(config.batch_size, 12);
+    assert_eq!(config.steps, 3317 * 20);
+    assert_eq!(config.optimizer.learning_rate_at(3317 * 14 - 1), 1e-4);
+    assert!((config.optimizer.learning_rate_at(3317 * 14) - 1e-5).abs() < 1e-20);
+    assert!(config.data.synthetic.is_none());
+}
+
+#[test]
+fn an_unknown_row_id_lists_the_valid_ids() {
+    let error = find_rows(&["M9".to_string()]).unwrap_err().to_string();
+    assert!(
+        error.contains("\"M9\"") && error.contains("M3") && error.contains("EfficientNet-B4"),
+        "{error}"
+    );
+}
