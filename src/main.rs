@@ -94,7 +94,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Command::Table { number } => {
             anyhow::bail!(
-                "table {number}: only table 1 is implemented so far (tables 2 and 3 need the training loop)"
+                "table {number}: expected 1; tables 2 and 3 come from training: run `reproduce --table {number} --profile mini`, then `report --profile mini`"
             )
         }
         Command::Reproduce(args) => {

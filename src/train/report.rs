@@ -17,7 +17,7 @@ use crate::train::cli::ReportArgs;
 use crate::train::config::TrainProfile;
 use crate::train::evaluate::RunMetrics;
 use crate::train::rows::all_rows;
-use crate::train::run::{RunChecksums, Timing};
+use crate::train::run::{DIVERGED_FILE, Divergence, RunChecksums, Timing};
 
 /// The first line of the generated section.
 pub const BEGIN: &str = "<!-- results:begin (written by `monodepth-repro report`; do not edit) -->";
@@ -31,6 +31,8 @@ pub struct RowResult {
     pub row: TableRow,
     /// Metrics, checksums and timing of a finished run.
     pub run: Option<(RunMetrics, RunChecksums, Option<Timing>)>,
+    /// Where an unfinished run stopped on a non-finite loss.
+    pub diverged: Option<Divergence>,
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
@@ -56,7 +58,13 @@ pub fn collect(runs: &Path, profile: TrainProfile) -> Result<Vec<RowResult>> {
             } else {
                 None
             };
-            Ok(RowResult { row, run })
+            let diverged_path = dir.join(DIVERGED_FILE);
+            let diverged = if run.is_none() && diverged_path.is_file() {
+                Some(read_json(&diverged_path)?)
+            } else {
+                None
+            };
+            Ok(RowResult { row, run, diverged })
         })
         .collect()
 }
@@ -99,7 +107,13 @@ pub fn render(results: &[RowResult], profile: TrainProfile, plot: Option<&str>) 
                     m.ratio_median, m.ratio_std, m.steps, per_step, &c.weights[..12], &c.predictions[..12]
                 ));
             }
-            None => out.push_str("| | | O | not run | | | | | | | | | | | |\n"),
+            None => match &r.diverged {
+                Some(d) => out.push_str(&format!(
+                    "| | | O | diverged at step {}: `{}` = {} | | | | | | | | | | | |\n",
+                    d.step, d.term, d.value
+                )),
+                None => out.push_str("| | | O | not run | | | | | | | | | | | |\n"),
+            },
         }
     }
     if let Some((m, _, _)) = results.iter().find_map(|r| r.run.as_ref()) {

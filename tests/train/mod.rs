@@ -4,6 +4,7 @@
 mod bad_input;
 mod config;
 mod determinism;
+mod report;
 mod smoke;
 
 use std::path::{Path, PathBuf};

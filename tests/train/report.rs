@@ -1,0 +1,45 @@
+//! `report` writes the results section between its markers, idempotently, and the plot.
+
+use monodepth_repro::train::cli::ReportArgs;
+use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::train::report::{BEGIN, END, report};
+use monodepth_repro::train::run::Checkpoints;
+use monodepth_repro::train::{TrainConfig, TrainProfile};
+
+#[test]
+fn the_report_shows_finished_and_diverged_rows_beside_the_paper() {
+    let runs = tempfile::tempdir().unwrap();
+    let config =
+        TrainConfig::resolve(&super::row("R0"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+    let sums = super::finished(&config, &super::options(runs.path(), Checkpoints::Off));
+    let s1 = runs.path().join("smoke/S1");
+    std::fs::create_dir_all(&s1).unwrap();
+    std::fs::write(
+        s1.join("diverged.json"),
+        r#"{"step": 7, "term": "smoothness", "value": "NaN"}"#,
+    )
+    .unwrap();
+    let out = runs.path().join("REPRODUCING.md");
+    std::fs::write(&out, format!("# Title\n\nbefore\n\n{BEGIN}\nold\n{END}\n\nafter\n")).unwrap();
+    let args = ReportArgs {
+        profile: TrainProfile::Smoke,
+        runs: runs.path().to_path_buf(),
+        out: out.clone(),
+        figures: runs.path().join("docs"),
+    };
+    report(&args).unwrap();
+    let first = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        first.starts_with("# Title\n\nbefore\n\n") && first.ends_with("\n\nafter\n"),
+        "{first}"
+    );
+    assert!(!first.contains("\nold\n"));
+    assert!(first.contains("| 1 | R0 | P | 0.123 |"), "{first}");
+    assert!(first.contains(&format!("`{}`", &sums.weights[..12])), "{first}");
+    assert!(first.contains("diverged at step 7: `smoothness` = NaN"), "{first}");
+    assert!(first.contains("| | | O | not run |"), "{first}");
+    assert!(first.contains("1 of 43 rows finished"), "{first}");
+    assert!(runs.path().join("docs/scale_ratios_smoke.png").is_file());
+    report(&args).unwrap();
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), first, "a second report changes nothing");
+}
