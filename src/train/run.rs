@@ -12,6 +12,7 @@
 //! | `timing.json` | wall time per phase (varies run to run; not checksummed) | - |
 //! | `checkpoint/` | the last checkpoint (the final one holds the trained weights) | - |
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -207,6 +208,14 @@ pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> 
                 checkpoint::save(&dir, &model, &optim, &state)?;
             }
             write_atomic(&dir.join("loss.csv"), loss_csv(&names, &state.losses).as_bytes())?;
+            if options.progress && !std::io::stderr().is_terminal() {
+                // No live bar without a terminal (CI logs): one line per checkpoint instead.
+                let per_step = started.elapsed().as_secs_f64() / (done - first_step) as f64;
+                eprintln!(
+                    "{}: step {done}/{}, loss {total:.4}, {per_step:.2} s/step",
+                    config.row, config.steps
+                );
+            }
         }
         if stopping {
             bar.abandon_with_message(format!("stopped after step {done}"));
