@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::config::{DEFAULT_RUN_SEED, TrainConfig, TrainProfile};
 use crate::train::rows::{find_rows, table_rows};
-use crate::train::run::{Checkpoints, RunOptions, RunStatus, run_dir, run_row};
+use crate::train::run::{Checkpoints, DIVERGED_FILE, RunOptions, RunStatus, run_dir, run_row};
 
 /// Arguments of `reproduce`.
 #[derive(Debug, clap::Args)]
@@ -28,6 +28,9 @@ pub struct ReproduceArgs {
     /// Where runs/<profile>/<row>/ are written.
     #[arg(long, default_value = "runs")]
     pub runs: PathBuf,
+    /// Train this many steps instead of the profile's (results go to runs/<profile>-<N>steps/).
+    #[arg(long)]
+    pub steps: Option<u64>,
     /// Continue unfinished runs from their last checkpoint.
     #[arg(long)]
     pub resume: bool,
@@ -74,7 +77,10 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
     };
     let mut diverged = Vec::new();
     for (i, row) in rows.iter().enumerate() {
-        let config = TrainConfig::resolve(row, args.profile, args.seed)?;
+        let mut config = TrainConfig::resolve(row, args.profile, args.seed)?;
+        if let Some(steps) = args.steps {
+            config = config.with_steps(steps);
+        }
         let dir = run_dir(&args.runs, &config);
         if dir.join("checksums.json").exists() && !args.force {
             eprintln!(
@@ -84,6 +90,17 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
                 row.id,
                 dir.display()
             );
+            continue;
+        }
+        if dir.join(DIVERGED_FILE).exists() && !args.force {
+            eprintln!(
+                "[{}/{}] {}: diverged in an earlier run (see {}; the run is deterministic, so it would again); use --force to train it again",
+                i + 1,
+                rows.len(),
+                row.id,
+                dir.join(DIVERGED_FILE).display()
+            );
+            diverged.push(row.id.clone());
             continue;
         }
         eprintln!(
@@ -165,6 +182,9 @@ pub struct ReportArgs {
     /// Where the runs are.
     #[arg(long, default_value = "runs")]
     pub runs: PathBuf,
+    /// Report the runs made with `reproduce --steps N` (runs/<profile>-<N>steps/).
+    #[arg(long)]
+    pub steps: Option<u64>,
     /// The markdown file whose results section is replaced.
     #[arg(long, default_value = "REPRODUCING.md")]
     pub out: PathBuf,

@@ -205,7 +205,7 @@ impl TrainConfig {
                     dataset_seed: DEFAULT_SEED,
                     stored_resolution: (64, 64),
                 };
-                ((64, 64), 2, 2, 2, data)
+                ((64, 64), 2, TrainConfig::resolve_steps(profile), 2, data)
             }
             TrainProfile::Mini => {
                 let data = DataConfig {
@@ -213,7 +213,13 @@ impl TrainConfig {
                     dataset_seed: DEFAULT_SEED,
                     stored_resolution: Profile::Mini.default_resolution(),
                 };
-                (Profile::Mini.default_resolution(), 4, MINI_STEPS, 20, data)
+                (
+                    Profile::Mini.default_resolution(),
+                    4,
+                    TrainConfig::resolve_steps(profile),
+                    20,
+                    data,
+                )
             }
             TrainProfile::Full => {
                 let data = DataConfig {
@@ -222,7 +228,7 @@ impl TrainConfig {
                     stored_resolution: (1242, 375),
                 };
                 // monodepth2: 39,810 // 12 = 3,317 steps per epoch, 20 epochs.
-                ((640, 192), 12, 3317 * 20, 1000, data)
+                ((640, 192), 12, TrainConfig::resolve_steps(profile), 1000, data)
             }
         };
         let lr_drop_step = match profile {
@@ -302,6 +308,38 @@ impl TrainConfig {
             },
             loss,
         })
+    }
+
+    /// The same row trained for `steps` steps instead of the profile's (the motion map's
+    /// schedule keeps its shares of training: off for the first half, full from 3/4).
+    pub fn with_steps(mut self, steps: u64) -> TrainConfig {
+        self.steps = steps.max(1);
+        if self.profile != TrainProfile::Smoke
+            && let Some(motion) = self.loss.motion.as_mut()
+        {
+            motion.start_step = self.steps / 2;
+            motion.full_step = self.steps * 3 / 4;
+        }
+        self
+    }
+
+    /// The folder under `runs/` of this run: the profile's name, or `<profile>-<N>steps` when
+    /// the number of steps was overridden (so such runs never mix with the profile's).
+    pub fn run_group(&self) -> String {
+        let standard = TrainConfig::resolve_steps(self.profile);
+        if self.steps == standard {
+            self.profile.name().to_string()
+        } else {
+            format!("{}-{}steps", self.profile.name(), self.steps)
+        }
+    }
+
+    fn resolve_steps(profile: TrainProfile) -> u64 {
+        match profile {
+            TrainProfile::Smoke => 2,
+            TrainProfile::Mini => MINI_STEPS,
+            TrainProfile::Full => 3317 * 20,
+        }
     }
 
     /// Whether the depth net must also predict the source frames' depth at `step`: depth

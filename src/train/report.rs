@@ -14,15 +14,19 @@ use crate::data::kitti_format::encode_rgb_png;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::cli::ReportArgs;
-use crate::train::config::TrainProfile;
 use crate::train::evaluate::RunMetrics;
 use crate::train::rows::all_rows;
 use crate::train::run::{DIVERGED_FILE, Divergence, RunChecksums, Timing};
 
-/// The first line of the generated section.
-pub const BEGIN: &str = "<!-- results:begin (written by `monodepth-repro report`; do not edit) -->";
-/// The last line of the generated section.
-pub const END: &str = "<!-- results:end -->";
+/// The first line of the generated section of `group`.
+pub fn begin_marker(group: &str) -> String {
+    format!("<!-- results:begin {group} (written by `monodepth-repro report`; do not edit) -->")
+}
+
+/// The last line of the generated section of `group`.
+pub fn end_marker(group: &str) -> String {
+    format!("<!-- results:end {group} -->")
+}
 
 /// One row's results, if its run finished.
 #[derive(Debug, Clone)]
@@ -40,15 +44,15 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
 }
 
-/// Reads every row's run of `profile` under `runs`.
+/// Reads every row's run in `runs/<group>/` (a profile name, or `<profile>-<N>steps`).
 ///
 /// # Errors
 /// A finished run whose files do not parse.
-pub fn collect(runs: &Path, profile: TrainProfile) -> Result<Vec<RowResult>> {
+pub fn collect(runs: &Path, group: &str) -> Result<Vec<RowResult>> {
     all_rows()
         .into_iter()
         .map(|row| {
-            let dir = runs.join(profile.name()).join(&row.id);
+            let dir = runs.join(group).join(&row.id);
             let checksums_path = dir.join("checksums.json");
             let run = if checksums_path.is_file() {
                 let timing_path = dir.join("timing.json");
@@ -69,17 +73,17 @@ pub fn collect(runs: &Path, profile: TrainProfile) -> Result<Vec<RowResult>> {
         .collect()
 }
 
-/// The markdown section (between [`BEGIN`] and [`END`]).
-pub fn render(results: &[RowResult], profile: TrainProfile, plot: Option<&str>) -> String {
-    let mut out = format!("{BEGIN}\n\n");
+/// The markdown section (between [`begin_marker`] and [`end_marker`]).
+pub fn render(results: &[RowResult], group: &str, plot: Option<&str>) -> String {
+    let mut out = format!("{}\n\n", begin_marker(group));
     let finished = results.iter().filter(|r| r.run.is_some()).count();
     out.push_str(&format!(
-        "Profile `{}`: {finished} of {} rows finished. Each row: the paper's metrics (P) and ours \
+        "Runs `{}`: {finished} of {} rows finished. Each row: the paper's metrics (P) and ours \
          (O); `const` is the constant-depth baseline on the same test images; checksums are the \
          first 12 hex digits of sha256 (full values in `runs/{}/<row>/checksums.json`).\n\n",
-        profile.name(),
+        group,
         results.len(),
-        profile.name()
+        group
     ));
     out.push_str("| # | row | | abs_rel | sq_rel | rmse | rmse_log | a1 | a2 | a3 | ratio med / std | steps | s/step | weights | predictions |\n");
     out.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -128,7 +132,7 @@ pub fn render(results: &[RowResult], profile: TrainProfile, plot: Option<&str>) 
             "\n![Scale ratios per row: dot = median, bar = +- std of ratio / median; columns in the order of the table]({plot})\n"
         ));
     }
-    out.push_str(&format!("\n{END}\n"));
+    out.push_str(&format!("\n{}\n", end_marker(group)));
     out
 }
 
@@ -183,11 +187,12 @@ pub fn scale_ratio_plot(results: &[RowResult]) -> Result<Option<Vec<u8>>> {
     Ok(Some(encode_rgb_png(width as u32, height as u32, &pixels)?))
 }
 
-/// Replaces (or appends) the results section of `text`.
-pub fn splice(text: &str, section: &str) -> String {
-    match (text.find(BEGIN), text.find(END)) {
+/// Replaces (or appends) the results section of `group` in `text`.
+pub fn splice(text: &str, group: &str, section: &str) -> String {
+    let (begin_text, end_text) = (begin_marker(group), end_marker(group));
+    match (text.find(&begin_text), text.find(&end_text)) {
         (Some(begin), Some(end)) if end > begin => {
-            let after = &text[end + END.len()..];
+            let after = &text[end + end_text.len()..];
             format!("{}{}{}", &text[..begin], section.trim_end(), after)
         }
         _ => format!("{}\n{}", text.trim_end_matches('\n').to_string() + "\n", section),
@@ -199,8 +204,12 @@ pub fn splice(text: &str, section: &str) -> String {
 /// # Errors
 /// Unreadable run files or an unwritable output.
 pub fn report(args: &ReportArgs) -> Result<PathBuf> {
-    let results = collect(&args.runs, args.profile)?;
-    let plot_path = args.figures.join(format!("scale_ratios_{}.png", args.profile.name()));
+    let group = match args.steps {
+        Some(steps) => format!("{}-{steps}steps", args.profile.name()),
+        None => args.profile.name().to_string(),
+    };
+    let results = collect(&args.runs, &group)?;
+    let plot_path = args.figures.join(format!("scale_ratios_{group}.png"));
     let plot = match scale_ratio_plot(&results)? {
         Some(png) => {
             write_atomic(&plot_path, &png)?;
@@ -208,12 +217,12 @@ pub fn report(args: &ReportArgs) -> Result<PathBuf> {
         }
         None => None,
     };
-    let section = render(&results, args.profile, plot.as_deref());
+    let section = render(&results, &group, plot.as_deref());
     let text = if args.out.exists() {
         String::from_utf8_lossy(&crate::data::io::read(&args.out)?).into_owned()
     } else {
         String::new()
     };
-    write_atomic(&args.out, splice(&text, &section).as_bytes())?;
+    write_atomic(&args.out, splice(&text, &group, &section).as_bytes())?;
     Ok(args.out.clone())
 }

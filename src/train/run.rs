@@ -126,9 +126,9 @@ pub enum RunStatus {
     },
 }
 
-/// `<runs>/<profile>/<row>`.
+/// `<runs>/<profile>/<row>` (see [`TrainConfig::run_group`]).
 pub fn run_dir(runs_dir: &Path, config: &TrainConfig) -> PathBuf {
-    runs_dir.join(config.profile.name()).join(&config.row)
+    runs_dir.join(config.run_group()).join(&config.row)
 }
 
 /// Trains and evaluates one row.

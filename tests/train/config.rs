@@ -60,3 +60,13 @@ fn an_unknown_row_id_lists_the_valid_ids() {
         "{error}"
     );
 }
+
+#[test]
+fn a_steps_override_keeps_the_motion_schedule_shares_and_its_own_run_folder() {
+    let m3 = TrainConfig::resolve(&super::row("M3"), TrainProfile::Mini, 1).unwrap();
+    assert_eq!(m3.run_group(), "mini");
+    let long = m3.with_steps(500);
+    assert_eq!(long.run_group(), "mini-500steps");
+    let motion = long.loss.motion.unwrap();
+    assert_eq!((motion.start_step, motion.full_step), (250, 375));
+}

@@ -2,7 +2,7 @@
 
 use monodepth_repro::train::cli::ReportArgs;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::report::{BEGIN, END, report};
+use monodepth_repro::train::report::{begin_marker, end_marker, report};
 use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
@@ -20,12 +20,14 @@ fn the_report_shows_finished_and_diverged_rows_beside_the_paper() {
     )
     .unwrap();
     let out = runs.path().join("REPRODUCING.md");
-    std::fs::write(&out, format!("# Title\n\nbefore\n\n{BEGIN}\nold\n{END}\n\nafter\n")).unwrap();
+    let (begin, end) = (begin_marker("smoke"), end_marker("smoke"));
+    std::fs::write(&out, format!("# Title\n\nbefore\n\n{begin}\nold\n{end}\n\nafter\n")).unwrap();
     let args = ReportArgs {
         profile: TrainProfile::Smoke,
         runs: runs.path().to_path_buf(),
         out: out.clone(),
         figures: runs.path().join("docs"),
+        steps: None,
     };
     report(&args).unwrap();
     let first = std::fs::read_to_string(&out).unwrap();
