@@ -4,8 +4,8 @@
 //!
 //! The plot is drawn with the `image` crate (no font is available offline to label axes, so
 //! plotters was not used): one column per row in table order, a dot at the median scale
-//! ratio and a bar of +- one std of ratio / median around it; grey lines every 0.5 of the
-//! ratio. The markdown table next to it gives each column's row id and numbers.
+//! ratio and a bar of +- one std of ratio / median around it; grey lines at a round spacing
+//! of the ratio (1, 2 or 5 times a power of ten, at most about ten lines). The markdown table next to it gives each column's row id and numbers.
 
 use std::path::{Path, PathBuf};
 
@@ -151,7 +151,8 @@ pub fn scale_ratio_plot(results: &[RowResult]) -> Result<Option<Vec<u8>>> {
     }
     let lo = finished.iter().map(|(m, s)| m * (1.0 - s)).fold(f64::INFINITY, f64::min).max(0.0);
     let hi = finished.iter().map(|(m, s)| m * (1.0 + s)).fold(0.0, f64::max);
-    let (lo, hi) = ((lo * 2.0).floor() / 2.0, (hi * 2.0).ceil() / 2.0 + 0.5);
+    let spacing = grid_spacing(hi - lo);
+    let (lo, hi) = ((lo / spacing).floor() * spacing, (hi / spacing).ceil() * spacing + spacing);
     let (col, margin, height) = (16usize, 20usize, 320usize);
     let width = 2 * margin + col * points.len();
     let mut pixels = vec![[255u8; 3]; width * height];
@@ -165,7 +166,7 @@ pub fn scale_ratio_plot(results: &[RowResult]) -> Result<Option<Vec<u8>>> {
         for x in margin..width - margin {
             pixels[y * width + x] = [210, 210, 210];
         }
-        grid += 0.5;
+        grid += spacing;
     }
     for (i, point) in points.iter().enumerate() {
         let Some((median, std)) = point else { continue };
@@ -185,6 +186,13 @@ pub fn scale_ratio_plot(results: &[RowResult]) -> Result<Option<Vec<u8>>> {
         }
     }
     Ok(Some(encode_rgb_png(width as u32, height as u32, &pixels)?))
+}
+
+/// A 1, 2 or 5 times a power of ten that cuts `range` into at most about 10 intervals.
+fn grid_spacing(range: f64) -> f64 {
+    let raw = (range / 10.0).max(1e-6);
+    let power = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * power).find(|&s| s >= raw).unwrap_or(10.0 * power)
 }
 
 /// Replaces (or appends) the results section of `group` in `text`.
