@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Command;
 
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::run::{Checkpoints, RunChecksums};
+use monodepth_repro::train::run::{Checkpoints, RunChecksums, run_dir};
 use monodepth_repro::train::{RunOptions, RunStatus, TrainConfig, TrainProfile, run_row};
 
 fn reproduce(runs: &Path, threads: &str) {
@@ -64,6 +64,6 @@ fn a_resumed_run_ends_with_the_checksums_of_an_uninterrupted_one() {
         RunOptions { resume: true, ..super::options(interrupted.path(), Checkpoints::Periodic) };
     let resumed = super::finished(&config, &resume);
     assert_eq!(resumed, expected);
-    let loss = |dir: &Path| std::fs::read(dir.join("smoke/C3/loss.csv")).unwrap();
+    let loss = |runs: &Path| std::fs::read(run_dir(runs, &config).join("loss.csv")).unwrap();
     assert_eq!(loss(interrupted.path()), loss(straight.path()));
 }
