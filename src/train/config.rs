@@ -237,12 +237,7 @@ impl TrainConfig {
             _ => None,
         };
         let motion = s.motion_map.then(|| {
-            // The paper: "after a few training epochs". Off for the first half, ramped to
-            // full over the next quarter (DML ramps 10k -> 20k steps of 20k+).
-            let (start_step, full_step) = match profile {
-                TrainProfile::Smoke => (0, 2),
-                _ => (steps / 2, steps * 3 / 4),
-            };
+            let (start_step, full_step) = motion_window(profile, steps);
             MotionConfig {
                 start_step,
                 full_step,
@@ -314,11 +309,8 @@ impl TrainConfig {
     /// schedule keeps its shares of training: off for the first half, full from 3/4).
     pub fn with_steps(mut self, steps: u64) -> TrainConfig {
         self.steps = steps.max(1);
-        if self.profile != TrainProfile::Smoke
-            && let Some(motion) = self.loss.motion.as_mut()
-        {
-            motion.start_step = self.steps / 2;
-            motion.full_step = self.steps * 3 / 4;
+        if let Some(motion) = self.loss.motion.as_mut() {
+            (motion.start_step, motion.full_step) = motion_window(self.profile, self.steps);
         }
         self
     }
@@ -342,13 +334,27 @@ impl TrainConfig {
         }
     }
 
+    /// Whether the row's occlusion handling includes the depth-consistency mask (DC, M+D).
+    pub fn uses_depth_consistency(&self) -> bool {
+        matches!(self.settings.occlusion, Occlusion::DepthConsistency | Occlusion::Both)
+    }
+
     /// Whether the depth net must also predict the source frames' depth at `step`: depth
     /// consistency and DW-SSIM always need it, the motion net once its ramp has started.
     pub fn needs_source_depth(&self, step: u64) -> bool {
-        self.settings.occlusion == Occlusion::DepthConsistency
-            || self.settings.occlusion == Occlusion::Both
+        self.uses_depth_consistency()
             || self.settings.dw_ssim
             || self.loss.motion.is_some_and(|m| m.ramp(step) > 0.0)
+    }
+}
+
+/// The motion map's `(start_step, full_step)`: the paper switches it on "after a few
+/// training epochs"; off for the first half, ramped to full over the next quarter (DML ramps
+/// 10k -> 20k steps of 20k+). Smoke: 0 -> 2, so its few steps cover both phases.
+fn motion_window(profile: TrainProfile, steps: u64) -> (u64, u64) {
+    match profile {
+        TrainProfile::Smoke => (0, 2),
+        _ => (steps / 2, steps * 3 / 4),
     }
 }
 

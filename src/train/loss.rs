@@ -168,6 +168,8 @@ pub fn step_loss(
         )
     });
 
+    let consistency = config.uses_depth_consistency();
+    let needs_geometry = loss.dw_ssim.is_some() || consistency;
     let mut photometric = Vec::new();
     let mut smoothness = Vec::new();
     let mut brightness = Vec::new();
@@ -189,11 +191,6 @@ pub fn step_loss(
             if let Some((a, b_offset)) = &pose.brightness {
                 warped = brightness_affine(warped, a.clone(), b_offset.clone());
             }
-            let needs_geometry = loss.dw_ssim.is_some()
-                || matches!(
-                    config.settings.occlusion,
-                    Occlusion::DepthConsistency | Occlusion::Both
-                );
             let geometry = needs_geometry.then(|| {
                 let source_depth = scale.depth[f].clone().expect("source depth");
                 let sampled =
@@ -213,7 +210,7 @@ pub fn step_loss(
                 ),
             };
             errors.push(error);
-            if matches!(config.settings.occlusion, Occlusion::DepthConsistency | Occlusion::Both) {
+            if consistency {
                 let (sampled, valid) = geometry.clone().expect("geometry for depth consistency");
                 consistent.push(depth_consistency_mask(z, sampled, valid));
             }
