@@ -10,12 +10,14 @@
 //! `offset[b, 2k, y, x]` is the row shift and `offset[b, 2k + 1, y, x]` the column shift of
 //! kernel tap `k = i * kw + j` at output pixel `(y, x)` (torchvision's and burn's layout).
 //!
-//! # Why a composition
+//! # Kernels
 //! burn's `deform_conv2d` backward on flex is a scalar single-threaded loop (see
-//! `REPRODUCING.md (section 4, Networks)` for the measured numbers). [`deform_conv2d_composed`] gathers all taps
-//! with one bilinear `grid_sample_2d` (zeros outside the image) and contracts them with the
-//! weight in one batched matmul; it computes the same function (tested against burn's kernel,
-//! values and gradients, in `tests/nn/deformable.rs`).
+//! `REPRODUCING.md (section 4, Networks)` for the measured numbers). The default,
+//! [`super::deform_kernel::deform_conv2d_shared_corners`], shares the bilinear corners of each
+//! tap across channels and has a hand-written backward; [`deform_conv2d_composed`] gathers all
+//! taps with one bilinear `grid_sample_2d` (zeros outside the image) and contracts them with
+//! the weight in one batched matmul. All three compute the same function (tested against
+//! burn's kernel, values and gradients, in `tests/nn/deformable.rs`).
 
 use burn::module::Module;
 use burn::nn::Initializer;
@@ -28,11 +30,16 @@ use burn::tensor::ops::{
 use burn::tensor::{Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
+use super::deform_kernel::deform_conv2d_shared_corners;
+
 /// Which implementation computes a deformable convolution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum DeformableKernel {
-    /// [`deform_conv2d_composed`]: bilinear gather + one matmul (fast backward on flex).
+    /// [`deform_conv2d_shared_corners`]: corners shared by all channels, hand-written
+    /// backward (the fastest on flex).
     #[default]
+    SharedCorners,
+    /// [`deform_conv2d_composed`]: `grid_sample_2d` gather + one matmul.
     Composed,
     /// burn's `deform_conv2d` (reference; slow backward on flex).
     Burn,
@@ -85,6 +92,20 @@ impl DeformableOffsets {
         };
         let bias = main.bias.as_ref().map(|b| b.val());
         match self.kernel {
+            DeformableKernel::SharedCorners => {
+                let out = deform_conv2d_shared_corners(
+                    x,
+                    offset,
+                    main.weight.val(),
+                    main.stride,
+                    padding,
+                    main.dilation,
+                );
+                match bias {
+                    Some(bias) => out + bias.reshape([1, main.weight.dims()[0], 1, 1]),
+                    None => out,
+                }
+            }
             DeformableKernel::Composed => deform_conv2d_composed(
                 x,
                 offset,

@@ -129,9 +129,9 @@ impl EncoderKind {
         })
     }
 
-    /// The build configuration (deformable variants use [`DeformableKernel::Composed`]).
+    /// The build configuration (deformable variants use [`DeformableKernel::SharedCorners`]).
     pub fn config(self) -> EncoderConfig {
-        let deform = DeformableKernel::Composed;
+        let deform = DeformableKernel::SharedCorners;
         match self {
             EncoderKind::ResNet18 => EncoderConfig::ResNet(ResNetConfig::resnet18()),
             EncoderKind::ResNet50 => EncoderConfig::ResNet(ResNetConfig::resnet50()),

@@ -22,6 +22,7 @@
 
 pub mod counts;
 pub mod decoder;
+pub mod deform_kernel;
 pub mod deformable;
 pub mod efficientnet;
 pub mod encoder;

@@ -1,5 +1,6 @@
-//! Deformable convolution: the composed kernel equals burn's `deform_conv2d` (values and
-//! gradients), and an untrained deformable ResNet computes its ResNet.
+//! Deformable convolution: the shared-corners and composed kernels equal burn's
+//! `deform_conv2d` (values and gradients), the shared-corners kernel gives the same bits on 1
+//! and 2 threads, and an untrained deformable ResNet computes its ResNet.
 
 use burn::module::Param;
 use burn::tensor::module::deform_conv2d;
@@ -7,6 +8,7 @@ use burn::tensor::ops::DeformConvOptions;
 use burn::tensor::{Device, Tensor, TensorData};
 use monodepth_repro::backend::{autodiff_device, default_device};
 use monodepth_repro::determinism::{rng, uniform_vec};
+use monodepth_repro::nn::deform_kernel::deform_conv2d_shared_corners;
 use monodepth_repro::nn::deformable::deform_conv2d_composed;
 use monodepth_repro::nn::resnet::ResNetEncoder;
 use monodepth_repro::nn::{DeformableKernel, ResNetConfig};
@@ -24,65 +26,86 @@ fn max_abs_diff<const D: usize>(a: Tensor<D>, b: Tensor<D>) -> f32 {
     (a - b).abs().flatten::<1>(0, D - 1).max().into_scalar::<f32>()
 }
 
-/// Both kernels on one layer geometry; returns (value diff, x grad diff, offset grad diff,
-/// weight grad diff).
-fn compare(stride: usize, padding: usize, h: usize, w: usize) -> [f32; 4] {
+/// Values and the gradients of x, offset and weight.
+type Outputs = (Tensor<4>, Tensor<4>, Tensor<4>, Tensor<4>);
+
+/// One kernel on one layer geometry (stride, padding, dilation, height, width).
+fn run(kernel: DeformableKernel, (stride, padding, dilation, h, w): Geometry) -> Outputs {
     let device = autodiff_device();
     let (cin, cout) = (3, 4);
-    let out_h = (h + 2 * padding - 3) / stride + 1;
-    let out_w = (w + 2 * padding - 3) / stride + 1;
+    let out_h = (h + 2 * padding - 2 * dilation - 1) / stride + 1;
+    let out_w = (w + 2 * padding - 2 * dilation - 1) / stride + 1;
     let x = random([2, cin, h, w], "x", -1.0, 1.0, &device);
     // Offsets up to 2.5 px push some taps outside the image (zeros padding is exercised).
     let offset = random([2, 18, out_h, out_w], "offset", -2.5, 2.5, &device);
     let weight = random([cout, cin, 3, 3], "weight", -0.5, 0.5, &device);
     let bias = Tensor::<1>::from_floats([0.1, -0.2, 0.3, 0.0], &device);
-    let run = |composed: bool| {
-        let x = x.clone().detach().require_grad();
-        let offset = offset.clone().detach().require_grad();
-        let weight = weight.clone().detach().require_grad();
-        let y = if composed {
-            deform_conv2d_composed(
-                x.clone(),
-                offset.clone(),
-                weight.clone(),
-                Some(bias.clone()),
-                [stride; 2],
-                [padding; 2],
-                [1, 1],
-            )
-        } else {
-            deform_conv2d(
-                x.clone(),
-                offset.clone(),
-                weight.clone(),
-                None,
-                Some(bias.clone()),
-                DeformConvOptions::new([stride; 2], [padding; 2], [1, 1], 1, 1),
-            )
-        };
-        // A non-uniform upstream gradient.
-        let probe = random(y.dims(), "probe", -1.0, 1.0, &device);
-        let grads = (y.clone() * probe).sum().backward();
-        (
-            y.inner(),
-            x.grad(&grads).expect("x grad"),
-            offset.grad(&grads).expect("offset grad"),
-            weight.grad(&grads).expect("weight grad"),
-        )
+    let x = x.detach().require_grad();
+    let offset = offset.detach().require_grad();
+    let weight = weight.detach().require_grad();
+    let (s, p, d) = ([stride; 2], [padding; 2], [dilation; 2]);
+    let y = match kernel {
+        DeformableKernel::Composed => {
+            deform_conv2d_composed(x.clone(), offset.clone(), weight.clone(), Some(bias), s, p, d)
+        }
+        DeformableKernel::SharedCorners => {
+            deform_conv2d_shared_corners(x.clone(), offset.clone(), weight.clone(), s, p, d)
+                + bias.reshape([1, cout, 1, 1])
+        }
+        DeformableKernel::Burn => deform_conv2d(
+            x.clone(),
+            offset.clone(),
+            weight.clone(),
+            None,
+            Some(bias),
+            DeformConvOptions::new(s, p, d, 1, 1),
+        ),
     };
-    let (y1, gx1, go1, gw1) = run(true);
-    let (y2, gx2, go2, gw2) = run(false);
-    [max_abs_diff(y1, y2), max_abs_diff(gx1, gx2), max_abs_diff(go1, go2), max_abs_diff(gw1, gw2)]
+    // A non-uniform upstream gradient.
+    let probe = random(y.dims(), "probe", -1.0, 1.0, &device);
+    let grads = (y.clone() * probe).sum().backward();
+    (
+        y.inner(),
+        x.grad(&grads).expect("x grad"),
+        offset.grad(&grads).expect("offset grad"),
+        weight.grad(&grads).expect("weight grad"),
+    )
+}
+
+/// (stride, padding, dilation, height, width).
+type Geometry = (usize, usize, usize, usize, usize);
+
+const GEOMETRIES: [Geometry; 4] =
+    [(1, 1, 1, 7, 9), (2, 1, 1, 8, 10), (1, 0, 1, 6, 5), (1, 2, 2, 7, 8)];
+
+#[test]
+fn fast_deformable_kernels_equal_burn_values_and_gradients() {
+    for kernel in [DeformableKernel::SharedCorners, DeformableKernel::Composed] {
+        for geometry in GEOMETRIES {
+            let (y1, gx1, go1, gw1) = run(kernel, geometry);
+            let (y2, gx2, go2, gw2) = run(DeformableKernel::Burn, geometry);
+            let diffs = [
+                max_abs_diff(y1, y2),
+                max_abs_diff(gx1, gx2),
+                max_abs_diff(go1, go2),
+                max_abs_diff(gw1, gw2),
+            ];
+            for (what, d) in ["values", "x grad", "offset grad", "weight grad"].iter().zip(diffs) {
+                assert!(d <= VALUE_TOL * 10.0, "{kernel:?} {geometry:?}: {what} differ by {d}");
+            }
+        }
+    }
 }
 
 #[test]
-fn composed_deformable_conv_equals_burn_values_and_gradients() {
-    for (stride, padding, h, w) in [(1, 1, 7, 9), (2, 1, 8, 10), (1, 0, 6, 5)] {
-        let diffs = compare(stride, padding, h, w);
-        for (what, d) in ["values", "x grad", "offset grad", "weight grad"].iter().zip(diffs) {
-            assert!(d <= VALUE_TOL * 10.0, "stride {stride} pad {padding}: {what} differ by {d}");
-        }
-    }
+fn shared_corners_kernel_gives_the_same_bits_on_one_and_two_threads() {
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        let (y, gx, go, gw) =
+            pool.install(|| run(DeformableKernel::SharedCorners, (1, 1, 1, 33, 47)));
+        [y, gx, go, gw].map(|t| t.into_data().as_bytes().to_vec())
+    };
+    assert_eq!(on(1), on(2), "values or gradients differ between 1 and 2 threads");
 }
 
 fn copy_weights(from: &ResNetEncoder, to: &mut ResNetEncoder) {
@@ -112,10 +135,17 @@ fn untrained_deresnet_equals_its_resnet() {
     let device = default_device();
     let images = random([1, 3, 64, 96], "images", 0.0, 1.0, &device);
     for (plain, kernels) in [
-        (ResNetConfig::resnet18(), [DeformableKernel::Composed, DeformableKernel::Burn]),
+        (
+            ResNetConfig::resnet18(),
+            vec![
+                DeformableKernel::SharedCorners,
+                DeformableKernel::Composed,
+                DeformableKernel::Burn,
+            ],
+        ),
         (
             ResNetConfig::resnet50().with_base_width(16),
-            [DeformableKernel::Composed, DeformableKernel::Composed],
+            vec![DeformableKernel::SharedCorners, DeformableKernel::Composed],
         ),
     ] {
         let resnet = plain.init(&device);
