@@ -9,9 +9,11 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::module::deform_conv2d;
 use burn::tensor::ops::DeformConvOptions;
 use burn::tensor::{Device, Tensor, TensorData};
-use criterion::{BenchmarkId, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, BenchmarkId, Criterion, SamplingMode};
 use monodepth_repro::backend::{autodiff_device, default_device};
 use monodepth_repro::determinism::{rng, uniform_vec};
+use monodepth_repro::nn::deform_kernel::deform_conv2d_shared_corners;
 use monodepth_repro::nn::deformable::deform_conv2d_composed;
 use monodepth_repro::nn::init::SeededInit;
 use monodepth_repro::nn::{
@@ -59,6 +61,7 @@ fn inference(c: &mut Criterion) {
     let device = default_device();
     let images = random([1, 3, 192, 640], "inference", &device);
     let mut group = c.benchmark_group("nn/inference_192x640_b1");
+    seconds_per_iteration(&mut group);
     for kind in selected("") {
         let net = DepthNet::new(kind, &device);
         group.bench_function(BenchmarkId::from_parameter(kind.name()), |b| {
@@ -77,6 +80,7 @@ fn training_step(c: &mut Criterion) {
     let device = autodiff_device();
     let images = random([4, 3, 64, 224], "train", &device);
     let mut group = c.benchmark_group("nn/train_step_64x224_b4");
+    seconds_per_iteration(&mut group);
     for kind in selected("") {
         let mut net = Some(DepthNet::new(kind, &device));
         let mut optim = AdamConfig::new().with_epsilon(1e-8).init();
@@ -100,7 +104,7 @@ fn deformable_layer(c: &mut Criterion) {
     let offset = random([1, 18, 16, 56], "offset", &device).sub_scalar(0.5).mul_scalar(2.0);
     let weight = random([64, 64, 3, 3], "w", &device).sub_scalar(0.5).mul_scalar(0.1);
     let mut group = c.benchmark_group("nn/deform_layer_64ch_16x56_fwd_bwd");
-    for name in ["burn_deform_conv2d", "composed", "plain_conv2d"] {
+    for name in ["burn_deform_conv2d", "composed", "shared_corners", "plain_conv2d"] {
         group.bench_function(name, |b| {
             b.iter(|| {
                 let (x, o, w) = (
@@ -119,6 +123,9 @@ fn deformable_layer(c: &mut Criterion) {
                     ),
                     "composed" => {
                         deform_conv2d_composed(x.clone(), o, w, None, [1, 1], [1, 1], [1, 1])
+                    }
+                    "shared_corners" => {
+                        deform_conv2d_shared_corners(x.clone(), o, w, [1, 1], [1, 1], [1, 1])
                     }
                     _ => burn::tensor::module::conv2d(
                         x.clone(),
@@ -141,8 +148,14 @@ fn deresnet_burn_kernel_step(c: &mut Criterion) {
     let device = autodiff_device();
     let images = random([4, 3, 64, 224], "train", &device);
     let mut group = c.benchmark_group("nn/encoder_step_64x224_b4");
+    seconds_per_iteration(&mut group);
     for (name, cfg) in [
         ("ResNet-18", ResNetConfig::resnet18()),
+        (
+            "DeResNet-18 shared corners",
+            ResNetConfig::resnet18()
+                .deformable(monodepth_repro::nn::DeformableKernel::SharedCorners),
+        ),
         (
             "DeResNet-18 composed",
             ResNetConfig::resnet18().deformable(monodepth_repro::nn::DeformableKernel::Composed),
@@ -162,6 +175,12 @@ fn deresnet_burn_kernel_step(c: &mut Criterion) {
         });
     }
     group.finish();
+}
+
+/// Steps of seconds each: ten flat samples (criterion's minimum) instead of a hundred
+/// linearly growing ones, so the whole group runs in minutes.
+fn seconds_per_iteration(group: &mut BenchmarkGroup<'_, WallTime>) {
+    group.sample_size(10).sampling_mode(SamplingMode::Flat);
 }
 
 /// All network benches.
