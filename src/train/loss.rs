@@ -101,6 +101,19 @@ struct SourcePose {
     brightness: Option<(Tensor<4>, Tensor<4>)>,
 }
 
+/// Exact ground truth put in place of a network's prediction: a diagnostic on the synthetic
+/// data (does one half of the model learn when the other half is exact?). Built by
+/// [`crate::train::oracle::GroundTruth`]; never used by `reproduce`.
+#[derive(Debug, Clone, Default)]
+pub struct Oracle {
+    /// Target-to-source transforms of sources -1 and +1, `[B, 4, 4]` each, used instead of
+    /// the pose net's (whose outputs, brightness included, are otherwise kept).
+    pub poses: Option<[Tensor<3>; 2]>,
+    /// Target depth `[B, 1, H, W]`, used for warping at every scale instead of the depth
+    /// net's (smoothness and the other regularisers still see the network's output).
+    pub depth: Option<Tensor<4>>,
+}
+
 /// The loss of `model` on `frames` at optimiser step `step`.
 ///
 /// # Errors
@@ -111,6 +124,20 @@ pub fn step_loss(
     frames: &StepFrames,
     step: u64,
 ) -> Result<LossTerms> {
+    step_loss_with(model, config, frames, step, &Oracle::default())
+}
+
+/// [`step_loss`] with the parts of `oracle` that are set replacing the networks' predictions.
+///
+/// # Errors
+/// If the frames' shapes are not valid network inputs.
+pub fn step_loss_with(
+    model: &Model,
+    config: &TrainConfig,
+    frames: &StepFrames,
+    step: u64,
+    oracle: &Oracle,
+) -> Result<LossTerms> {
     let loss = &config.loss;
     let target = frames.color[1].clone();
     let [b, _, h, w] = target.dims();
@@ -118,8 +145,18 @@ pub fn step_loss(
     let (k, inv_k) = intrinsics(b, w, h, &device);
     let predicted: Vec<usize> =
         if config.needs_source_depth(step) { vec![0, 1, 2] } else { vec![1] };
-    let scales = depth_outputs(model, config, frames, &predicted, (h, w))?;
-    let (poses, brightness_penalty) = source_poses(model, frames, b)?;
+    let mut scales = depth_outputs(model, config, frames, &predicted, (h, w))?;
+    if let Some(depth) = &oracle.depth {
+        for scale in &mut scales {
+            scale.depth[1] = Some(depth.clone());
+        }
+    }
+    let (mut poses, brightness_penalty) = source_poses(model, frames, b)?;
+    if let Some(transforms) = &oracle.poses {
+        for (pose, transform) in poses.iter_mut().zip(transforms) {
+            pose.transform = transform.clone();
+        }
+    }
 
     let mut names_terms = Vec::new();
     let mut motion_terms = None;

@@ -6,6 +6,7 @@
 //! | [`rows`] | the paper's rows, embedded from `fixtures/experiments/` |
 //! | [`config`] | a row's resolved configuration under a profile (smoke, mini, full) |
 //! | [`model`] | depth encoder + decoder, pose net, motion net as one module |
+//! | [`oracle`] | ground-truth poses and depth of a synthetic batch (the diagnostic oracle) |
 //! | [`loss`] | the loss of a step, composed from [`crate::ops`] |
 //! | [`data`] | the run's data directory: generated, manifest-checked |
 //! | [`checkpoint`] | model, Adam state and run state; resume |
@@ -30,6 +31,7 @@ pub mod evaluate;
 pub mod fingerprint;
 pub mod loss;
 pub mod model;
+pub mod oracle;
 pub mod report;
 pub mod rows;
 pub mod run;

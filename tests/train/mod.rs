@@ -4,6 +4,7 @@
 mod bad_input;
 mod config;
 mod determinism;
+mod oracle;
 mod report;
 mod smoke;
 
