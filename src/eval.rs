@@ -125,7 +125,8 @@ pub fn resize_bilinear(
 /// Evaluates one image: predicted disparity (any size) against ground-truth depth.
 ///
 /// # Errors
-/// If the tensors are not rank 2, or the ground truth has no valid pixel.
+/// If the tensors are not rank 2, the ground truth has no valid pixel, or a predicted depth
+/// at a valid pixel is not finite (NaN, or a zero disparity).
 pub fn evaluate_image(
     pred_disp: &HostTensor,
     gt_depth: &HostTensor,
@@ -153,6 +154,16 @@ pub fn evaluate_image(
         return Err(Error::invalid(
             name,
             "the ground truth has no valid pixel inside the evaluation crop",
+        ));
+    }
+    let non_finite = pred.iter().filter(|d| !d.is_finite()).count();
+    if non_finite > 0 {
+        return Err(Error::invalid(
+            name,
+            format!(
+                "expected finite predicted depth, found {non_finite} non-finite values of {} (NaN or zero disparity)",
+                pred.len()
+            ),
         ));
     }
     let (ratio, scaled) = match config.scaling {
