@@ -1,11 +1,11 @@
 //! Training-step benches (issue 6): one full step (loss, backward, Adam) of M3 at the mini
 //! resolution and batch for every Table 3 encoder, and where an M3 step's time goes.
 //!
-//! Run: `cargo bench --bench main -- train/ --warm-up-time 1 --measurement-time 20 --sample-size 10`
+//! Run: `cargo bench --bench main -- train/` (ten flat samples per row)
 
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Tensor, TensorData};
-use criterion::{BenchmarkId, Criterion};
+use criterion::{BenchmarkId, Criterion, SamplingMode};
 use monodepth_repro::backend::autodiff_device;
 use monodepth_repro::determinism::{rng, uniform_vec};
 use monodepth_repro::train::loss::{StepFrames, step_loss};
@@ -37,6 +37,7 @@ fn step_bench(c: &mut Criterion, group: &str, id: &str, config: &TrainConfig, st
     let mut model = Some(Model::new(config, &device));
     let mut optim = AdamConfig::new().with_epsilon(1e-8).init();
     let mut group = c.benchmark_group(group);
+    group.sample_size(10).sampling_mode(SamplingMode::Flat);
     group.bench_function(BenchmarkId::from_parameter(id), |b| {
         b.iter(|| {
             let m = model.take().expect("model");
@@ -65,6 +66,7 @@ fn m3_parts(c: &mut Criterion) {
     let frames = frames(&config, &device);
     let model = Model::new(&config, &device);
     let mut group = c.benchmark_group("train/m3_parts_224x64_b4");
+    group.sample_size(10).sampling_mode(SamplingMode::Flat);
     let three = Tensor::cat(frames.color_aug.clone(), 0);
     group.bench_function("depth_forward_3_frames", |b| {
         b.iter(|| model.depth(three.clone()).expect("valid").depth[0].clone().into_data())
