@@ -100,3 +100,17 @@ fn bad_input_is_an_error_naming_the_image() {
     assert!(error.contains("[H, W]") && error.contains("[4]"), "{error}");
     assert!(evaluate(&[], &[], &config).is_err());
 }
+
+#[test]
+fn a_non_finite_prediction_is_an_error_not_a_panic() {
+    let config = EvalConfig { crop: Crop::None, ..EvalConfig::default() };
+    let gt = constant(4, 6, 10.0);
+    for bad in [f32::NAN, 0.0] {
+        let mut pred = constant(4, 6, 0.5);
+        pred.data[7] = bad;
+        let error = evaluate(&[constant(4, 6, 0.5), pred], &[gt.clone(), gt.clone()], &config)
+            .expect_err("a non-finite depth must be refused");
+        let text = error.to_string();
+        assert!(text.contains("test image 1") && text.contains("non-finite"), "{text}");
+    }
+}
