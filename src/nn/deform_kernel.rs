@@ -23,7 +23,7 @@ use burn_autodiff::ops::{Backward, Ops, OpsKind};
 use burn_flex::{Flex, FlexTensor};
 use rayon::prelude::*;
 
-use super::deformable::deform_conv2d_composed;
+use super::deformable::{check_shapes, deform_conv2d_composed};
 
 /// Shapes and convolution options of one call.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -314,22 +314,9 @@ pub fn deform_conv2d_shared_corners(
     dilation: [usize; 2],
 ) -> Tensor<4> {
     let [batch, channels, height, width] = x.dims();
-    let [channels_out, weight_channels, kh, kw] = weight.dims();
-    let [offset_batch, offset_channels, out_h, out_w] = offset.dims();
-    assert_eq!(
-        weight_channels, channels,
-        "deform_conv2d_shared_corners: weight has {weight_channels} input channels, x has {channels}"
-    );
-    assert_eq!(
-        offset_batch, batch,
-        "deform_conv2d_shared_corners: offset batch {offset_batch} != x batch {batch}"
-    );
-    assert_eq!(
-        offset_channels,
-        2 * kh * kw,
-        "deform_conv2d_shared_corners: offset needs {} channels, got {offset_channels}",
-        2 * kh * kw
-    );
+    let [channels_out, _, kh, kw] = weight.dims();
+    let [_, _, out_h, out_w] = offset.dims();
+    check_shapes("deform_conv2d_shared_corners", x.dims(), offset.dims(), weight.dims());
     let expected = |size: usize, k: usize, i: usize| {
         (size + 2 * padding[i]).saturating_sub(dilation[i] * (k - 1) + 1) / stride[i] + 1
     };

@@ -157,23 +157,10 @@ pub fn deform_conv2d_composed(
     dilation: [usize; 2],
 ) -> Tensor<4> {
     let [batch, channels, height, width] = x.dims();
-    let [channels_out, weight_channels, kh, kw] = weight.dims();
-    let [offset_batch, offset_channels, out_h, out_w] = offset.dims();
+    let [channels_out, _, kh, kw] = weight.dims();
+    let [_, _, out_h, out_w] = offset.dims();
     let taps = kh * kw;
-    assert_eq!(
-        weight_channels, channels,
-        "deform_conv2d_composed: weight has {weight_channels} input channels, x has {channels}"
-    );
-    assert_eq!(
-        offset_batch, batch,
-        "deform_conv2d_composed: offset batch {offset_batch} != x batch {batch}"
-    );
-    assert_eq!(
-        offset_channels,
-        2 * taps,
-        "deform_conv2d_composed: offset needs {} channels, got {offset_channels}",
-        2 * taps
-    );
+    check_shapes("deform_conv2d_composed", x.dims(), offset.dims(), weight.dims());
     let device = x.device();
 
     // Base sampling positions of every tap, normalised for align_corners = false:
@@ -208,6 +195,23 @@ pub fn deform_conv2d_composed(
         Some(bias) => out + bias.reshape([1, channels_out, 1, 1]),
         None => out,
     }
+}
+
+/// Panics unless `x [B, C, ..]`, `offset [B, 2 kh kw, ..]` and `weight [_, C, kh, kw]` agree.
+pub(crate) fn check_shapes(function: &str, x: [usize; 4], offset: [usize; 4], weight: [usize; 4]) {
+    let ([batch, channels, _, _], [offset_batch, offset_channels, _, _]) = (x, offset);
+    let [_, weight_channels, kh, kw] = weight;
+    assert_eq!(
+        weight_channels, channels,
+        "{function}: weight has {weight_channels} input channels, x has {channels}"
+    );
+    assert_eq!(offset_batch, batch, "{function}: offset batch {offset_batch} != x batch {batch}");
+    assert_eq!(
+        offset_channels,
+        2 * kh * kw,
+        "{function}: offset needs {} channels, got {offset_channels}",
+        2 * kh * kw
+    );
 }
 
 /// Row and column of every tap's undeformed sampling position, `[taps, out_h, out_w]` each.
