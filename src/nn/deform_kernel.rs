@@ -82,6 +82,14 @@ fn corners(g: &Geometry, offset: &[f32]) -> Corners {
                 let base_y = (oy * g.stride[0] + i * g.dilation[0]) as f32 - g.padding[0] as f32;
                 let base_x = (ox * g.stride[1] + j * g.dilation[1]) as f32 - g.padding[1] as f32;
                 let (y, x) = (base_y + rows[p], base_x + cols[p]);
+                if !(y.is_finite() && x.is_finite()) {
+                    // A non-finite offset poisons the sample (and its gradients), as burn's
+                    // kernel does, so the divergence guard sees it instead of a silent zero.
+                    weight[p] = [f32::NAN; 4];
+                    d_row[p] = [f32::NAN; 4];
+                    d_col[p] = [f32::NAN; 4];
+                    continue;
+                }
                 let (y0, x0) = (y.floor(), x.floor());
                 let (ly, lx) = (y - y0, x - x0);
                 let (hy, hx) = (1.0 - ly, 1.0 - lx);

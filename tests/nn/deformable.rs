@@ -165,3 +165,18 @@ fn untrained_deresnet_equals_its_resnet() {
         }
     }
 }
+
+#[test]
+fn a_non_finite_offset_poisons_the_output_instead_of_vanishing() {
+    let device = default_device();
+    let x = random([1, 2, 5, 6], "x", -1.0, 1.0, &device);
+    let weight = random([3, 2, 3, 3], "weight", -0.5, 0.5, &device);
+    let mut offsets = vec![0.0f32; 18 * 5 * 6];
+    offsets[7] = f32::NAN;
+    let offset = Tensor::<4>::from_data(TensorData::new(offsets, [1, 18, 5, 6]), &device);
+    let y = deform_conv2d_shared_corners(x, offset, weight, [1, 1], [1, 1], [1, 1]);
+    let values = y.into_data().try_to_vec::<f32>().unwrap();
+    // Output pixel 7 of every output channel read the NaN tap; the others did not.
+    let nan: Vec<usize> = (0..values.len()).filter(|&i| values[i].is_nan()).collect();
+    assert_eq!(nan, vec![7, 37, 67], "NaN outputs at {nan:?}");
+}
