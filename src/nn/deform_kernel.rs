@@ -14,7 +14,7 @@
 //! Every output element is written by exactly one rayon task, which sums in a fixed order
 //! (channels, taps, pixels ascending), so results do not depend on the thread count.
 
-use burn::tensor::{Tensor, TensorData};
+use burn::tensor::{Device, Tensor, TensorData};
 use burn_autodiff::Autodiff;
 use burn_autodiff::checkpoint::base::Checkpointer;
 use burn_autodiff::checkpoint::strategy::NoCheckpointing;
@@ -187,7 +187,7 @@ fn offset_gradient(g: &Geometry, x: &[f32], grad_columns: &[f32], corners: &Corn
     out
 }
 
-fn host(t: Tensor<4>) -> Vec<f32> {
+fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().try_to_vec::<f32>().expect("f32 tensor")
 }
 
@@ -199,15 +199,18 @@ fn unflex(t: Tensor<4>) -> FlexTensor {
     t.try_into_primitive::<Flex>().expect("a flex tensor")
 }
 
+/// [`columns`] as a `[B, C taps, P]` tensor on `device`.
+fn columns_tensor(g: &Geometry, x: &[f32], corners: &Corners, device: &Device) -> Tensor<3> {
+    let shape = [g.batch, g.channels * g.taps(), g.pixels_out()];
+    Tensor::from_data(TensorData::new(columns(g, x, corners), shape), device)
+}
+
 /// The forward pass on plain flex tensors: `W [O, C taps] x columns [B, C taps, P]`.
 fn forward(g: &Geometry, x: Tensor<4>, offset: Tensor<4>, weight: Tensor<4>) -> Tensor<4> {
     let device = x.device();
     let corners = corners(g, &host(offset));
     let rows = g.channels * g.taps();
-    let columns = Tensor::<3>::from_data(
-        TensorData::new(columns(g, &host(x), &corners), [g.batch, rows, g.pixels_out()]),
-        &device,
-    );
+    let columns = columns_tensor(g, &host(x), &corners, &device);
     let weight = weight.reshape([1, g.channels_out, rows]).expand([g.batch, g.channels_out, rows]);
     weight.matmul(columns).reshape([g.batch, g.channels_out, g.out[0], g.out[1]])
 }
@@ -224,10 +227,7 @@ fn backward(
     let (rows, pixels) = (g.channels * g.taps(), g.pixels_out());
     let x_host = host(x);
     let corners = corners(g, &host(offset));
-    let columns = Tensor::<3>::from_data(
-        TensorData::new(columns(g, &x_host, &corners), [g.batch, rows, pixels]),
-        &device,
-    );
+    let columns = columns_tensor(g, &x_host, &corners, &device);
     let grad = grad.reshape([g.batch, g.channels_out, pixels]);
     let weight_grad = grad.clone().matmul(columns.swap_dims(1, 2)).sum_dim(0).reshape([
         g.channels_out,
@@ -240,7 +240,7 @@ fn backward(
         rows,
         g.channels_out,
     ]);
-    let grad_columns = host_3(weight_t.matmul(grad));
+    let grad_columns = host(weight_t.matmul(grad));
     let x_grad = input_gradient(g, &grad_columns, &corners);
     let offset_grad = offset_gradient(g, &x_host, &grad_columns, &corners);
     let shape_x = [g.batch, g.channels, g.height, g.width];
@@ -250,10 +250,6 @@ fn backward(
         Tensor::from_data(TensorData::new(offset_grad, shape_offset), &device),
         weight_grad,
     )
-}
-
-fn host_3(t: Tensor<3>) -> Vec<f32> {
-    t.into_data().try_to_vec::<f32>().expect("f32 tensor")
 }
 
 #[derive(Debug)]
