@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! cargo run --release --example pose_probe -- landscape [DATA]
-//! cargo run --release --example pose_probe -- free-pose [DATA] [STEPS] [LR]
+//! cargo run --release --example pose_probe -- free-pose [DATA] [STEPS] [LR] [plain|auto]
 //! ```
 //! `DATA` defaults to `data/mini-224x64-seed2021` (made by `reproduce ... --profile mini`).
 //!
@@ -31,7 +31,7 @@ use monodepth_repro::ops::geometry::{
     CornerAlignment, Padding, backproject_depth, bilinear_sample, kitti_intrinsics, project_points,
     transform_points, transformation_from_parameters,
 };
-use monodepth_repro::ops::masks::min_reprojection;
+use monodepth_repro::ops::masks::{auto_mask, min_reprojection};
 use monodepth_repro::ops::photometric::{PhotometricMix, photometric_error};
 use monodepth_repro::ops::reduce::mean_all;
 
@@ -85,33 +85,58 @@ impl Probe {
     }
 }
 
-/// Min-reprojection loss of sources -1 and +1 warped with the transforms `to_source`.
+/// Min-reprojection loss of sources -1 and +1 warped with the transforms `to_source`; with
+/// `Masking::Auto` the identity errors (unwarped sources, no tie noise) join the minimum.
 fn loss(
     probe: &Probe,
     color: &[Tensor<4>],
     depth: Tensor<4>,
     to_source: [Tensor<3>; 2],
+    masking: Masking,
     device: &Device,
 ) -> Tensor<1> {
     let (w, h) = probe.size;
     let (k, inv_k) = probe.intrinsics(device);
     let points = backproject_depth(depth, inv_k);
+    let error = |source: Tensor<4>| {
+        photometric_error(source, color[1].clone(), PhotometricMix::SsimAndL1 { alpha: 0.85 })
+    };
     let errors = to_source
         .into_iter()
         .zip([0, 2])
         .map(|(t, f)| {
             let (grid, _) =
                 project_points(transform_points(points.clone(), t, None), k.clone(), h, w);
-            let warped =
-                bilinear_sample(color[f].clone(), grid, CornerAlignment::Aligned, Padding::Border);
-            photometric_error(warped, color[1].clone(), PhotometricMix::SsimAndL1 { alpha: 0.85 })
+            error(bilinear_sample(
+                color[f].clone(),
+                grid,
+                CornerAlignment::Aligned,
+                Padding::Border,
+            ))
         })
         .collect();
-    mean_all(min_reprojection(Tensor::cat(errors, 1)).0)
+    let reprojection = Tensor::cat(errors, 1);
+    match masking {
+        Masking::Off => mean_all(min_reprojection(reprojection).0),
+        Masking::Auto => {
+            let identity = Tensor::cat(vec![error(color[0].clone()), error(color[2].clone())], 1);
+            let noise = identity.zeros_like();
+            mean_all(auto_mask(reprojection, identity, noise).0)
+        }
+    }
+}
+
+/// Whether the identity reprojection joins the minimum (monodepth2's auto-masking).
+#[derive(Clone, Copy)]
+enum Masking {
+    Off,
+    Auto,
 }
 
 fn landscape(probe: &Probe) -> Result<()> {
     let device = default_device();
+    // (lateral offset, forward factor): around the truth, then lateral motion without the
+    // forward part (where the trained pose nets end up).
     let cases = [
         (0.0, 0.0),
         (0.0, 0.5),
@@ -121,8 +146,17 @@ fn landscape(probe: &Probe) -> Result<()> {
         (-0.2, 1.0),
         (0.2, 1.0),
         (0.4, 1.0),
+        (0.0, 0.1),
+        (0.1, 0.0),
+        (-0.1, 0.0),
+        (0.4, 0.0),
+        (-0.4, 0.0),
+        (0.8, 0.0),
+        (-0.8, 0.0),
+        (0.8, 0.25),
+        (0.4, 0.5),
     ];
-    let mut totals = vec![0.0f64; cases.len()];
+    let mut totals = vec![[0.0f64; 2]; cases.len()];
     let step = probe.train.len() / 12;
     for index in (0..probe.train.len()).step_by(step).take(12) {
         let frame = probe.train.entries()[index].frame;
@@ -138,15 +172,17 @@ fn landscape(probe: &Probe) -> Result<()> {
                 let m: Vec<f32> = t.iter().flatten().map(|&v| v as f32).collect();
                 Tensor::<3>::from_data(TensorData::new(m, [1, 4, 4]), &device)
             };
-            let value =
-                loss(probe, &batch.color, depth.clone(), [transform(-1), transform(1)], &device);
-            *total += value.into_scalar::<f32>() as f64;
+            for (sum, masking) in total.iter_mut().zip([Masking::Off, Masking::Auto]) {
+                let to_source = [transform(-1), transform(1)];
+                let value = loss(probe, &batch.color, depth.clone(), to_source, masking, &device);
+                *sum += value.into_scalar::<f32>() as f64;
+            }
         }
     }
     println!("min-reprojection loss, sum over 12 training triplets, true depth:");
-    println!("lateral offset (m/frame) | forward translation x | loss");
-    for (&(lateral, forward), total) in cases.iter().zip(totals) {
-        println!("{lateral:+.1} | {forward:.1} | {total:.4}");
+    println!("lateral offset (m/frame) | forward translation x | loss | loss with auto-mask");
+    for (&(lateral, forward), [plain, masked]) in cases.iter().zip(totals) {
+        println!("{lateral:+.1} | {forward:.2} | {plain:.4} | {masked:.4}");
     }
     Ok(())
 }
@@ -171,7 +207,7 @@ impl Adam {
     }
 }
 
-fn free_pose(probe: &Probe, steps: usize, lr: f32) -> Result<()> {
+fn free_pose(probe: &Probe, steps: usize, lr: f32, masking: Masking) -> Result<()> {
     const SCALE: f32 = 0.01;
     let device = autodiff_device();
     // Axis-angle then translation; small non-zero start (the norm has no gradient at 0).
@@ -193,7 +229,8 @@ fn free_pose(probe: &Probe, steps: usize, lr: f32) -> Result<()> {
                 invert,
             )
         };
-        let value = loss(probe, &batch.color, depth, [transform(true), transform(false)], &device);
+        let to_source = [transform(true), transform(false)];
+        let value = loss(probe, &batch.color, depth, to_source, masking, &device);
         let grad = p.grad(&value.clone().backward()).context("pose gradient")?;
         let grad: Vec<f32> = grad.into_data().try_to_vec::<f32>().expect("f32");
         adam.update(&mut pose, &grad, lr);
@@ -229,7 +266,12 @@ fn main() -> Result<()> {
         Some("free-pose") => {
             let steps = args.get(2).map_or(Ok(200), |s| s.parse()).context("STEPS")?;
             let lr = args.get(3).map_or(Ok(1e-3), |s| s.parse()).context("LR")?;
-            free_pose(&probe, steps, lr)
+            let masking = match args.get(4).map(String::as_str) {
+                None | Some("plain") => Masking::Off,
+                Some("auto") => Masking::Auto,
+                Some(other) => bail!("expected `plain` or `auto` masking, found {other}"),
+            };
+            free_pose(&probe, steps, lr, masking)
         }
         other => bail!("expected `landscape` or `free-pose`, found {other:?}"),
     }
