@@ -150,6 +150,23 @@ pub struct LossConfig {
     pub alignment: CornerAlignment,
 }
 
+/// Where the pose net's weights start.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PoseInit {
+    /// The seeded random initialisation of [`crate::train::model::Model::new`].
+    Scratch,
+    /// The pose net of one shared warm-up run: `row` trained from scratch for `steps` steps
+    /// under the same profile and seed ([`crate::train::warmup`]). The mini profile's stand-in
+    /// for the ImageNet weights the paper's pose encoder starts from.
+    WarmUp {
+        /// The warm-up's row (its loss has no auto-masking).
+        row: String,
+        /// Its optimiser steps.
+        steps: u64,
+    },
+}
+
 /// The complete configuration of one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -184,6 +201,8 @@ pub struct TrainConfig {
     pub uncertainty_channel: UncertaintyChannel,
     /// The pose net's brightness head.
     pub brightness_head: BrightnessHead,
+    /// Where the pose net's weights start (the depth net always starts from its seed).
+    pub pose_init: PoseInit,
     /// Adam and the schedule.
     pub optimizer: OptimizerConfig,
     /// The loss.
@@ -294,6 +313,12 @@ impl TrainConfig {
             } else {
                 BrightnessHead::Absent
             },
+            pose_init: match profile {
+                TrainProfile::Mini => {
+                    PoseInit::WarmUp { row: WARMUP_ROW.to_string(), steps: MINI_WARMUP_STEPS }
+                }
+                TrainProfile::Smoke | TrainProfile::Full => PoseInit::Scratch,
+            },
             optimizer: OptimizerConfig {
                 learning_rate: 1e-4,
                 betas: (0.9, 0.999),
@@ -359,8 +384,15 @@ fn motion_window(profile: TrainProfile, steps: u64) -> (u64, u64) {
 }
 
 /// Optimiser steps of the mini profile: what the time budget of issue 6 allows (Table 2's
-/// 33 rows in 4 hours on 2 cores; REPRODUCING.md section 6 shows where a step's time goes).
-pub const MINI_STEPS: u64 = 60;
+/// 33 rows in 4 hours on 2 cores at about 4 s per step, after the shared warm-up;
+/// REPRODUCING.md section 6 shows where a step's time goes).
+pub const MINI_STEPS: u64 = 100;
+/// The row whose loss warms the pose net up (mini profile): S1, monodepth2's scaled disparity
+/// and min reprojection without auto-masking, the setting in which a pose net learns the
+/// forward motion from random weights (REPRODUCING.md section 6, findings).
+pub const WARMUP_ROW: &str = "S1";
+/// Steps of the mini profile's pose warm-up (run once, shared by every row).
+pub const MINI_WARMUP_STEPS: u64 = 100;
 /// Harness choice: DML's effective motion weights (2 x 0.2 drift, 2 x 1.0 smoothing) scaled
 /// by 1/5, the ratio of monodepth2's photometric coefficient (1) to DML's (3 + 2).
 pub const MOTION_SPARSITY_WEIGHT: f64 = 0.08;

@@ -11,6 +11,7 @@
 //! | [`data`] | the run's data directory: generated, manifest-checked |
 //! | [`checkpoint`] | model, Adam state and run state; resume |
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
+//! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
 //! | [`fingerprint`] | the CPU features that pinned checksums depend on |
 //! | [`report`] | result tables and the scale-ratio plot in REPRODUCING.md |
@@ -35,6 +36,7 @@ pub mod oracle;
 pub mod report;
 pub mod rows;
 pub mod run;
+pub mod warmup;
 
 pub use config::{TrainConfig, TrainProfile};
 pub use run::{RunChecksums, RunOptions, RunStatus, run_row};

@@ -33,7 +33,7 @@ use crate::train::data::prepare_data;
 use crate::train::evaluate::{RunMetrics, depth_png, predict, run_metrics, test_set};
 use crate::train::fingerprint::cpu_fingerprint;
 use crate::train::loss::{LossTerms, StepFrames, step_loss};
-use crate::train::model::Model;
+use crate::train::warmup::initial_model;
 
 /// How a run is carried out (not part of its configuration: none of this changes results).
 #[derive(Debug, Clone)]
@@ -138,7 +138,15 @@ pub fn run_dir(runs_dir: &Path, config: &TrainConfig) -> PathBuf {
 /// manifest, a resumed checkpoint of other settings, a non-finite loss ([`Error::Diverged`]),
 /// or any I/O failure.
 pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> {
-    let dir = run_dir(&options.runs_dir, config);
+    run_row_in(config, options, &run_dir(&options.runs_dir, config))
+}
+
+/// [`run_row`] into the run directory `dir` (the warm-up's is not a row's).
+///
+/// # Errors
+/// As [`run_row`].
+pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Result<RunStatus> {
+    let dir = dir.to_path_buf();
     prepare_run_dir(&dir, config, options)?;
     let root = prepare_data(config, options.data_dir.as_deref(), options.progress)?;
     let (width, height) = config.resolution;
@@ -164,7 +172,11 @@ pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> 
     let optim = adam(config);
     let (mut model, mut optim, mut state) = match checkpoint::latest(&dir) {
         Some(ckpt) if options.resume => checkpoint::load(&ckpt, config, optim, &device)?,
-        _ => (Model::new(config, &device), optim, RunState { next_step: 0, losses: Vec::new() }),
+        _ => (
+            initial_model(config, options, &device)?,
+            optim,
+            RunState { next_step: 0, losses: Vec::new() },
+        ),
     };
     let names = LossTerms::names(config);
     let bar = progress_bar(config, state.next_step, options.progress);

@@ -7,6 +7,7 @@ mod determinism;
 mod oracle;
 mod report;
 mod smoke;
+mod warmup;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
