@@ -73,8 +73,53 @@ pub fn collect(runs: &Path, group: &str) -> Result<Vec<RowResult>> {
         .collect()
 }
 
+/// A finished pose warm-up ([`crate::train::warmup`]) of the profile.
+#[derive(Debug, Clone)]
+pub struct WarmupResult {
+    /// Its folder name under `runs/<profile>/warmup/` (`<row>-<steps>steps-seed<seed>`).
+    pub name: String,
+    /// Its metrics and checksums.
+    pub metrics: RunMetrics,
+    /// Its checksums.
+    pub checksums: RunChecksums,
+}
+
+/// The finished warm-ups in `runs/<profile>/warmup/`, by folder name.
+///
+/// # Errors
+/// A finished warm-up whose files do not parse, or an unreadable folder.
+pub fn collect_warmups(runs: &Path, profile: &str) -> Result<Vec<WarmupResult>> {
+    let root = runs.join(profile).join("warmup");
+    if !root.is_dir() {
+        return Ok(Vec::new());
+    }
+    let entries = std::fs::read_dir(&root).map_err(|e| Error::io(&root, "listing", e))?;
+    let mut dirs = Vec::new();
+    for entry in entries {
+        let path = entry.map_err(|e| Error::io(&root, "listing", e))?.path();
+        if path.join("checksums.json").is_file() {
+            dirs.push(path);
+        }
+    }
+    dirs.sort();
+    dirs.iter()
+        .map(|dir| {
+            Ok(WarmupResult {
+                name: dir.file_name().expect("a folder").to_string_lossy().into_owned(),
+                metrics: read_json(&dir.join("metrics.json"))?,
+                checksums: read_json(&dir.join("checksums.json"))?,
+            })
+        })
+        .collect()
+}
+
 /// The markdown section (between [`begin_marker`] and [`end_marker`]).
-pub fn render(results: &[RowResult], group: &str, plot: Option<&str>) -> String {
+pub fn render(
+    results: &[RowResult],
+    warmups: &[WarmupResult],
+    group: &str,
+    plot: Option<&str>,
+) -> String {
     let mut out = format!("{}\n\n", begin_marker(group));
     let finished = results.iter().filter(|r| r.run.is_some()).count();
     out.push_str(&format!(
@@ -126,6 +171,25 @@ pub fn render(results: &[RowResult], group: &str, plot: Option<&str>) -> String 
             "| | const | | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | | | | | |\n",
             b.abs_rel, b.sq_rel, b.rmse, b.rmse_log, b.a1, b.a2, b.a3
         ));
+    }
+    if !warmups.is_empty() {
+        out.push_str(
+            "\nPose warm-ups (the runs whose pose nets the rows start from; \
+             `runs/<profile>/warmup/<name>/`):\n\n| warm-up | abs_rel | a1 | ratio med / std | steps | weights |\n|---|---|---|---|---|---|\n",
+        );
+        for w in warmups {
+            let m = &w.metrics;
+            out.push_str(&format!(
+                "| {} | {:.3} | {:.3} | {:.3} / {:.3} | {} | `{}` |\n",
+                w.name,
+                m.metrics.abs_rel,
+                m.metrics.a1,
+                m.ratio_median,
+                m.ratio_std,
+                m.steps,
+                &w.checksums.weights[..12]
+            ));
+        }
     }
     if let Some(plot) = plot {
         out.push_str(&format!(
@@ -225,7 +289,8 @@ pub fn report(args: &ReportArgs) -> Result<PathBuf> {
         }
         None => None,
     };
-    let section = render(&results, &group, plot.as_deref());
+    let warmups = collect_warmups(&args.runs, args.profile.name())?;
+    let section = render(&results, &warmups, &group, plot.as_deref());
     let text = if args.out.exists() {
         String::from_utf8_lossy(&crate::data::io::read(&args.out)?).into_owned()
     } else {

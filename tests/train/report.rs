@@ -1,7 +1,7 @@
 //! `report` writes the results section between its markers, idempotently, and the plot.
 
 use monodepth_repro::train::cli::ReportArgs;
-use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::train::config::{DEFAULT_RUN_SEED, PoseInit};
 use monodepth_repro::train::report::{begin_marker, end_marker, report};
 use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
@@ -9,8 +9,9 @@ use monodepth_repro::train::{TrainConfig, TrainProfile};
 #[test]
 fn the_report_shows_finished_and_diverged_rows_beside_the_paper() {
     let runs = tempfile::tempdir().unwrap();
-    let config =
+    let mut config =
         TrainConfig::resolve(&super::row("R0"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+    config.pose_init = PoseInit::WarmUp { row: "S1".to_string(), steps: 2 };
     let sums = super::finished(&config, &super::options(runs.path(), Checkpoints::Off));
     let s1 = runs.path().join("smoke/S1");
     std::fs::create_dir_all(&s1).unwrap();
@@ -41,6 +42,7 @@ fn the_report_shows_finished_and_diverged_rows_beside_the_paper() {
     assert!(first.contains("diverged at step 7: `smoothness` = NaN"), "{first}");
     assert!(first.contains("| | | O | not run |"), "{first}");
     assert!(first.contains("1 of 43 rows finished"), "{first}");
+    assert!(first.contains("| S1-2steps-seed2021 | "), "the warm-up is listed: {first}");
     assert!(runs.path().join("docs/scale_ratios_smoke.png").is_file());
     report(&args).unwrap();
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first, "a second report changes nothing");
