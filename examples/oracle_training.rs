@@ -7,7 +7,9 @@
 //! ```
 //! `poses`: the pose net's transforms are replaced by the true ones (translation x SCALE);
 //! `depth`: the depth net's target depth by the true depth (x SCALE); `none`: plain training
-//! (the same loop as `reproduce`, without checkpoints). SCALE defaults to 0.01 (the range of
+//! (the same loop as `reproduce`, without checkpoints). Every network starts from its seed:
+//! the mini profile's pose warm-up (`train::warmup`) is deliberately not used, since this is
+//! the diagnostic of learning from scratch. SCALE defaults to 0.01 (the range of
 //! the networks' outputs: monodepth2's depth 0.1-100 and 0.01-scaled pose), EVERY to 50.
 //! Prints the loss terms, the test metrics every EVERY steps and the pose net's translation
 //! for the batch's first sample. Data: `data/mini-224x64-seed2021`, generated when missing.
