@@ -4,7 +4,7 @@
 use burn::module::Module;
 use burn::nn::PaddingConfig2d;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
-use burn::tensor::activation::{elu, sigmoid};
+use burn::tensor::activation::sigmoid;
 use burn::tensor::module::interpolate;
 use burn::tensor::ops::{InterpolateMode, InterpolateOptions, PadMode};
 use burn::tensor::{Device, Tensor};
@@ -95,6 +95,33 @@ fn conv3x3(cin: usize, cout: usize, device: &Device) -> Conv2d {
 
 fn reflect_pad(x: Tensor<4>) -> Tensor<4> {
     x.pad((1, 1, 1, 1), PadMode::Reflect)
+}
+
+/// ELU whose backward stays finite for every finite input.
+///
+/// # Formula
+/// ```text
+/// elu(x) = x                              for x > 0
+///          alpha * (exp(min(x, 0)) - 1)   otherwise
+/// ```
+///
+/// # Shapes
+/// Any; returns the input's shape.
+///
+/// # Reference
+/// PyTorch `nn.ELU` (monodepth2's `ConvBlock`); forward values equal burn's
+/// `activation::elu` bit for bit.
+///
+/// # Difference
+/// burn 0.22's `elu` evaluates `exp(x)` for every x and then selects with `mask_where`: above
+/// x = 88.7 that exponential is infinite in f32 and its backward multiplies the zero
+/// gradient of the unselected branch by it, so the whole network's gradient becomes NaN
+/// with every forward value finite. That was the divergence of the plain-disparity and
+/// softplus rows (REPRODUCING.md section 6). The exponential here only sees `min(x, 0)`.
+pub fn elu(x: Tensor<4>, alpha: f64) -> Tensor<4> {
+    let positive = x.clone().greater_elem(0.0);
+    let negative = x.clone().clamp_max(0.0).exp().sub_scalar(1.0).mul_scalar(alpha);
+    negative.mask_where(positive, x)
 }
 
 /// monodepth2 `ConvBlock`: reflection pad 1, 3x3 convolution with bias, ELU.

@@ -115,3 +115,29 @@ fn auto_mask_keeps_exactly_the_pixels_above_the_mean_norm() {
     let masked = auto_mask_residual(t).into_data().try_into_vec::<f32>().unwrap();
     assert_eq!(masked, vec![0.0, 3.0, 0.0, 0.0, 0.0, 0.0]);
 }
+
+#[test]
+fn the_decoders_elu_matches_burns_forward_and_keeps_a_finite_gradient_above_88() {
+    use monodepth_repro::backend::autodiff_device;
+    use monodepth_repro::nn::decoder::elu;
+    let inputs = [-120.0f32, -20.0, -1.5, -1e-3, 0.0, 1e-3, 0.7, 50.0, 88.0, 89.0, 200.0];
+    let row = |device: &burn::tensor::Device| {
+        Tensor::<4>::from_data(TensorData::new(inputs.to_vec(), [1, 1, 1, inputs.len()]), device)
+    };
+    let host = default_device();
+    let ours: Vec<f32> = elu(row(&host), 1.0).into_data().try_to_vec::<f32>().unwrap();
+    let burns: Vec<f32> =
+        burn::tensor::activation::elu(row(&host), 1.0).into_data().try_to_vec::<f32>().unwrap();
+    assert_eq!(
+        ours.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        burns.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    let device = autodiff_device();
+    let x = row(&device).require_grad();
+    let grads = elu(x.clone(), 1.0).sum().backward();
+    let g: Vec<f32> = x.grad(&grads).unwrap().into_data().try_to_vec::<f32>().unwrap();
+    for (&input, &grad) in inputs.iter().zip(&g) {
+        let expected = if input > 0.0 { 1.0 } else { input.exp() };
+        assert_eq!(grad, expected, "d elu / dx at {input}");
+    }
+}
