@@ -78,7 +78,7 @@ pub fn collect(runs: &Path, group: &str) -> Result<Vec<RowResult>> {
 pub struct WarmupResult {
     /// Its folder name under `runs/<profile>/warmup/` (`<row>-<steps>steps-seed<seed>`).
     pub name: String,
-    /// Its metrics and checksums.
+    /// Its metrics.
     pub metrics: RunMetrics,
     /// Its checksums.
     pub checksums: RunChecksums,
