@@ -1,7 +1,7 @@
 //! Experiment rows as data: one file per paper table under `fixtures/experiments/`, one
 //! entry per row with its paper id, its settings in the paper's vocabulary and the paper's
-//! seven metrics. [`load_table`] reads and validates a file. Turning a row into a complete
-//! training configuration belongs to the training loop (not written yet).
+//! seven metrics. [`load_table`] reads and validates a file; [`crate::train::config`] turns a row into a
+//! complete training configuration.
 
 mod row;
 

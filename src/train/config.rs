@@ -314,9 +314,10 @@ impl TrainConfig {
                 BrightnessHead::Absent
             },
             pose_init: match profile {
-                TrainProfile::Mini => {
-                    PoseInit::WarmUp { row: WARMUP_ROW.to_string(), steps: MINI_WARMUP_STEPS }
-                }
+                TrainProfile::Mini => PoseInit::WarmUp {
+                    row: warmup_row(s.representation).to_string(),
+                    steps: MINI_WARMUP_STEPS,
+                },
                 TrainProfile::Smoke | TrainProfile::Full => PoseInit::Scratch,
             },
             optimizer: OptimizerConfig {
@@ -387,10 +388,22 @@ fn motion_window(profile: TrainProfile, steps: u64) -> (u64, u64) {
 /// 33 rows in 4 hours on 2 cores at about 4 s per step, after the shared warm-up;
 /// REPRODUCING.md section 6 shows where a step's time goes).
 pub const MINI_STEPS: u64 = 100;
-/// The row whose loss warms the pose net up (mini profile): S1, monodepth2's scaled disparity
-/// and min reprojection without auto-masking, the setting in which a pose net learns the
-/// forward motion from random weights (REPRODUCING.md section 6, findings).
-pub const WARMUP_ROW: &str = "S1";
+/// The row whose loss warms the pose net up for rows of `representation` (mini profile):
+/// min reprojection without auto-masking, the setting in which a pose net learns the forward
+/// motion from random weights (REPRODUCING.md section 6, findings).
+///
+/// - Scaled disparity and softplus: S1, monodepth2's scaled disparity. Its depth (median
+///   about 0.3 units after 100 steps) lies inside softplus's range, and the softplus rows
+///   learn with its pose net; an L1 warm-up for them was not tried.
+/// - Disparity: R1. Plain disparity's depth 1/sigmoid is at least 1, so S1's translation
+///   scale is too small for it by a factor of about 3: with S1's pose net R0 and R2 did not
+///   beat the constant-depth baseline (REPRODUCING.md, difference 41).
+pub fn warmup_row(representation: Representation) -> &'static str {
+    match representation {
+        Representation::Disparity => "R1",
+        Representation::ScaledDisparity | Representation::Softplus => "S1",
+    }
+}
 /// Steps of the mini profile's pose warm-up (run once, shared by every row).
 pub const MINI_WARMUP_STEPS: u64 = 100;
 /// Harness choice: DML's effective motion weights (2 x 0.2 drift, 2 x 1.0 smoothing) scaled

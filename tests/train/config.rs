@@ -1,6 +1,7 @@
 //! Every row's resolved configuration is pinned; the full profile at least builds.
 
-use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::experiment::Occlusion;
+use monodepth_repro::train::config::{DEFAULT_RUN_SEED, MINI_WARMUP_STEPS, PoseInit};
 use monodepth_repro::train::rows::{all_rows, find_rows};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
@@ -15,6 +16,30 @@ fn snapshot_of_every_rows_resolved_mini_configuration() {
         "train_resolved_configs_mini",
         serde_json::to_string_pretty(&configs).unwrap()
     );
+}
+
+#[test]
+fn each_mini_row_warms_up_with_min_reprojection_without_auto_masking_in_its_depth_range() {
+    let warmup_of = |id: &str| {
+        let config =
+            TrainConfig::resolve(&super::row(id), TrainProfile::Mini, DEFAULT_RUN_SEED).unwrap();
+        match config.pose_init {
+            PoseInit::WarmUp { row, steps } => (row, steps),
+            PoseInit::Scratch => panic!("mini row {id} starts its pose net from scratch"),
+        }
+    };
+    // Plain disparity (depth >= 1) has its own warm-up; the other representations share S1's.
+    for id in ["R0", "R2", "R5"] {
+        assert_eq!(warmup_of(id), ("R1".to_string(), MINI_WARMUP_STEPS), "row {id}");
+    }
+    for id in ["S0", "S4", "L0", "M3", "C4", "EfficientNet-B4"] {
+        assert_eq!(warmup_of(id), ("S1".to_string(), MINI_WARMUP_STEPS), "row {id}");
+    }
+    for warmup in ["R1", "S1"] {
+        let settings = super::row(warmup).settings;
+        assert!(!settings.auto_mask, "the warm-up {warmup} has no auto-masking");
+        assert_eq!(settings.occlusion, Occlusion::MinReprojection, "warm-up {warmup}");
+    }
 }
 
 #[test]
