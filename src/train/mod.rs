@@ -15,6 +15,7 @@
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
 //! | [`fingerprint`] | the CPU features that pinned checksums depend on |
 //! | [`report`] | result tables and the scale-ratio plot in REPRODUCING.md |
+//! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
 //! | [`cli`] | `reproduce` and `report` |
 //!
 //! # Determinism
@@ -26,6 +27,7 @@
 
 pub mod checkpoint;
 pub mod cli;
+pub mod comparisons;
 pub mod config;
 pub mod data;
 pub mod evaluate;

@@ -1,5 +1,5 @@
 //! `monodepth-repro report`: the results of every run of a profile beside the paper's
-//! numbers, written into REPRODUCING.md between two markers, and the scale-ratio plot (the
+//! numbers and the paper's ablations ([`crate::train::comparisons`]), written into REPRODUCING.md between two markers, and the scale-ratio plot (the
 //! paper's Fig. 4) as a PNG.
 //!
 //! The plot is drawn with the `image` crate (no font is available offline to label axes, so
@@ -172,6 +172,8 @@ pub fn render(
             b.abs_rel, b.sq_rel, b.rmse, b.rmse_log, b.a1, b.a2, b.a3
         ));
     }
+    out.push('\n');
+    out.push_str(&crate::train::comparisons::render(results));
     if !warmups.is_empty() {
         out.push_str(
             "\nPose warm-ups (the runs whose pose nets the rows start from; \

@@ -2,6 +2,7 @@
 //! with pinned checksums, thread-count and resume determinism, divergence, bad input.
 
 mod bad_input;
+mod comparisons;
 mod config;
 mod determinism;
 mod oracle;

@@ -12,7 +12,19 @@ fn the_report_shows_finished_and_diverged_rows_beside_the_paper() {
     let mut config =
         TrainConfig::resolve(&super::row("R0"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
     config.pose_init = PoseInit::WarmUp { row: "S1".to_string(), steps: 2 };
-    let sums = super::finished(&config, &super::options(runs.path(), Checkpoints::Off));
+    let options = super::options(runs.path(), Checkpoints::Off);
+    let sums = super::finished(&config, &options);
+    // R1: R0 with min reprojection, the first of the paper's ablations.
+    let mut r1 =
+        TrainConfig::resolve(&super::row("R1"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+    r1.pose_init = config.pose_init.clone();
+    super::finished(&r1, &options);
+    let abs_rel = |id: &str| {
+        let bytes = std::fs::read(runs.path().join("smoke").join(id).join("metrics.json")).unwrap();
+        let metrics: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+        metrics["metrics"]["abs_rel"].as_f64().unwrap()
+    };
+    let ours = abs_rel("R1") - abs_rel("R0");
     let s1 = runs.path().join("smoke/S1");
     std::fs::create_dir_all(&s1).unwrap();
     std::fs::write(
@@ -41,7 +53,14 @@ fn the_report_shows_finished_and_diverged_rows_beside_the_paper() {
     assert!(first.contains(&format!("`{}`", &sums.weights[..12])), "{first}");
     assert!(first.contains("diverged at step 7: `smoothness` = NaN"), "{first}");
     assert!(first.contains("| | | O | not run |"), "{first}");
-    assert!(first.contains("1 of 43 rows finished"), "{first}");
+    assert!(first.contains("2 of 43 rows finished"), "{first}");
+    // The paper: R1 0.121 against R0 0.123.
+    let verdict = if ours < 0.0 { "agrees" } else { "**disagrees**" };
+    let line = format!("| min reprojection | R0 → R1 | -0.002 | {ours:+.3} | {verdict} |");
+    assert!(first.contains(&line), "{line} in {first}");
+    let count = usize::from(ours < 0.0);
+    assert!(first.contains(&format!("in {count} of the 1 comparisons")), "{first}");
+    assert!(first.contains("| auto-mask | R1 → R2 | -0.002 |  | not run |"), "{first}");
     assert!(first.contains("| S1-2steps-seed2021 | "), "the warm-up is listed: {first}");
     assert!(runs.path().join("docs/scale_ratios_smoke.png").is_file());
     report(&args).unwrap();

@@ -1,0 +1,148 @@
+//! The paper's ablations as pairs of rows: does switching one method on lower abs_rel, in the
+//! paper and in our runs? `report` renders them under the results table, so the findings of
+//! REPRODUCING.md rest on numbers the code computed.
+//!
+//! Each [`Comparison`] changes one thing between two rows of Table 2 or 3 (the rows'
+//! settings say which; a test checks that the pair differs in the named setting only where
+//! the pair is a one-switch ablation). The verdict compares the sign of the change only: one
+//! seed at 100 steps cannot resolve the paper's differences of a few thousandths.
+
+use crate::train::report::RowResult;
+
+/// One ablation: `with` is `base` with one method changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Comparison {
+    /// What changes, in the paper's words.
+    pub change: &'static str,
+    /// The row without it.
+    pub base: &'static str,
+    /// The row with it.
+    pub with: &'static str,
+}
+
+const fn pair(change: &'static str, base: &'static str, with: &'static str) -> Comparison {
+    Comparison { change, base, with }
+}
+
+/// The ablations of the paper's Tables 2 and 3, grouped by what changes.
+pub const COMPARISONS: &[Comparison] = &[
+    pair("min reprojection", "R0", "R1"),
+    pair("min reprojection", "S0", "S1"),
+    pair("min reprojection", "L0", "L1"),
+    pair("auto-mask", "R1", "R2"),
+    pair("auto-mask", "S1", "S2"),
+    pair("auto-mask", "L1", "L2"),
+    pair("auto-mask", "D0", "D1"),
+    pair("auto-mask", "C0", "C1"),
+    pair("brightness transform", "R1", "R3"),
+    pair("brightness transform", "S1", "S3"),
+    pair("brightness transform", "L1", "L3"),
+    pair("DW-SSIM", "R2", "R4"),
+    pair("DW-SSIM", "S2", "S4"),
+    pair("DW-SSIM", "L2", "L4"),
+    pair("brightness transform + DW-SSIM", "R1", "R5"),
+    pair("brightness transform + DW-SSIM", "S1", "S5"),
+    pair("brightness transform + DW-SSIM", "L1", "L5"),
+    pair("scaled disparity for disparity", "R2", "S2"),
+    pair("softplus for scaled disparity", "S2", "L2"),
+    pair("uncertainty", "M0", "M2"),
+    pair("uncertainty", "D0", "D2"),
+    pair("uncertainty", "C0", "C2"),
+    pair("motion map", "M1", "M3"),
+    pair("motion map", "M2", "M4"),
+    pair("motion map", "D1", "D3"),
+    pair("motion map", "D2", "D4"),
+    pair("motion map", "C1", "C3"),
+    pair("motion map", "C2", "C4"),
+    pair("depth consistency for min reprojection", "M0", "D0"),
+    pair("depth consistency for min reprojection", "M1", "D1"),
+    pair("depth consistency for min reprojection", "M3", "D3"),
+    pair("both for min reprojection", "M0", "C0"),
+    pair("both for min reprojection", "M1", "C1"),
+    pair("both for min reprojection", "M3", "C3"),
+    pair("deformable convolutions", "ResNet-18", "DeResNet-18"),
+    pair("deformable convolutions", "ResNet-50", "DeResNet-50"),
+    pair("deformable convolutions", "ResNet-101", "DeResNet-101"),
+    pair("deeper ResNet", "ResNet-18", "ResNet-50"),
+    pair("deeper ResNet", "ResNet-50", "ResNet-101"),
+    pair("EfficientNet-B0 for ResNet-18", "ResNet-18", "EfficientNet-B0"),
+    pair("EfficientNet-B4 for ResNet-50", "ResNet-50", "EfficientNet-B4"),
+];
+
+/// Whether our change of abs_rel goes the paper's way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Both lower abs_rel, or both raise it.
+    Agrees,
+    /// Opposite signs.
+    Disagrees,
+    /// The paper prints the same abs_rel for both rows.
+    PaperUnchanged,
+    /// Our two runs give the same abs_rel.
+    OursUnchanged,
+    /// One of the two rows has no finished run.
+    NotRun,
+}
+
+impl Verdict {
+    /// `paper` and `ours` are abs_rel(with) - abs_rel(base).
+    pub fn of(paper: f64, ours: Option<f64>) -> Self {
+        match ours {
+            None => Verdict::NotRun,
+            Some(_) if paper == 0.0 => Verdict::PaperUnchanged,
+            Some(0.0) => Verdict::OursUnchanged,
+            Some(ours) if (ours < 0.0) == (paper < 0.0) => Verdict::Agrees,
+            Some(_) => Verdict::Disagrees,
+        }
+    }
+
+    fn text(self) -> &'static str {
+        match self {
+            Verdict::Agrees => "agrees",
+            Verdict::Disagrees => "**disagrees**",
+            Verdict::PaperUnchanged => "paper: no change",
+            Verdict::OursUnchanged => "ours: no change",
+            Verdict::NotRun => "not run",
+        }
+    }
+}
+
+/// The markdown table of [`COMPARISONS`] over `results`, with a count of the verdicts.
+///
+/// # Panics
+/// If a comparison names a row that `results` does not hold (all 43 rows are collected).
+pub fn render(results: &[RowResult]) -> String {
+    let find = |id: &str| {
+        results
+            .iter()
+            .find(|r| r.row.id == id)
+            .unwrap_or_else(|| panic!("comparison row {id} is one of the 43"))
+    };
+    let ours = |r: &RowResult| r.run.as_ref().map(|(m, _, _)| f64::from(m.metrics.abs_rel));
+    let mut rows = String::new();
+    let (mut agree, mut decided) = (0, 0);
+    for c in COMPARISONS {
+        let (base, with) = (find(c.base), find(c.with));
+        let paper = with.row.paper.abs_rel - base.row.paper.abs_rel;
+        let ours_delta = ours(base).zip(ours(with)).map(|(b, w)| w - b);
+        let verdict = Verdict::of(paper, ours_delta);
+        if matches!(verdict, Verdict::Agrees | Verdict::Disagrees) {
+            decided += 1;
+            agree += usize::from(verdict == Verdict::Agrees);
+        }
+        let ours_text = ours_delta.map(|d| format!("{d:+.3}")).unwrap_or_default();
+        rows.push_str(&format!(
+            "| {} | {} → {} | {paper:+.3} | {ours_text} | {} |\n",
+            c.change,
+            c.base,
+            c.with,
+            verdict.text()
+        ));
+    }
+    format!(
+        "The paper's ablations: change of abs_rel when one method is switched on (negative: it \
+         helps). Our sign agrees with the paper's in {agree} of the {decided} comparisons whose \
+         rows both ran (one seed; differences of a few thousandths are within what a seed can \
+         change).\n\n| change | rows | paper | ours | |\n|---|---|---|---|---|\n{rows}"
+    )
+}
