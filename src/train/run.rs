@@ -267,7 +267,8 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
     Ok(RunStatus::Finished { dir, checksums, metrics: Box::new(metrics), timing })
 }
 
-/// Refuses to overwrite a run, checks a resumed run's configuration, writes `config.json`.
+/// Refuses to overwrite a run, checks a resumed run's configuration (and drops its earlier
+/// outcome), writes `config.json`.
 fn prepare_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Result<()> {
     let config_path = dir.join("config.json");
     let config_json = serde_json::to_vec_pretty(config).expect("config serialises");
@@ -282,7 +283,9 @@ fn prepare_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Re
                     "expected the configuration of the run being resumed, found a different one (other seed, profile or code version); use --force to start over",
                 ));
             }
+            // The resumed run writes its own outcome: new checksums, or a new divergence.
             std::fs::remove_file(dir.join("checksums.json")).ok();
+            std::fs::remove_file(dir.join(DIVERGED_FILE)).ok();
         } else {
             let finished = dir.join("checksums.json").exists();
             return Err(Error::invalid(

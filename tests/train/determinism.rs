@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Command;
 
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::run::{Checkpoints, RunChecksums, run_dir};
+use monodepth_repro::train::run::{Checkpoints, DIVERGED_FILE, RunChecksums, run_dir};
 use monodepth_repro::train::{RunOptions, RunStatus, TrainConfig, TrainProfile, run_row};
 
 fn reproduce(runs: &Path, threads: &str) {
@@ -60,10 +60,14 @@ fn a_resumed_run_ends_with_the_checksums_of_an_uninterrupted_one() {
         ..super::options(interrupted.path(), Checkpoints::Periodic)
     };
     assert!(matches!(run_row(&config, &stop).unwrap(), RunStatus::Stopped { steps: 2 }));
+    // An outcome of an earlier attempt (here a made-up divergence) does not outlive the resume.
+    let diverged = run_dir(interrupted.path(), &config).join(DIVERGED_FILE);
+    std::fs::write(&diverged, r#"{"step": 2, "term": "total", "value": "NaN"}"#).unwrap();
     let resume =
         RunOptions { resume: true, ..super::options(interrupted.path(), Checkpoints::Periodic) };
     let resumed = super::finished(&config, &resume);
     assert_eq!(resumed, expected);
+    assert!(!diverged.exists(), "a stale {} is removed by the resume", diverged.display());
     let loss = |runs: &Path| std::fs::read(run_dir(runs, &config).join("loss.csv")).unwrap();
     assert_eq!(loss(interrupted.path()), loss(straight.path()));
 }
