@@ -82,6 +82,9 @@ pub enum Verdict {
     OursUnchanged,
     /// One of the two rows has no finished run.
     NotRun,
+    /// One of the two runs predicts a constant depth ([`RowResult::constant_depth`]): its
+    /// abs_rel is the baseline's, not the method's.
+    ConstantDepth,
 }
 
 impl Verdict {
@@ -103,6 +106,7 @@ impl Verdict {
             Verdict::PaperUnchanged => "paper: no change",
             Verdict::OursUnchanged => "ours: no change",
             Verdict::NotRun => "not run",
+            Verdict::ConstantDepth => "a row's depth is constant",
         }
     }
 }
@@ -125,7 +129,11 @@ pub fn render(results: &[RowResult]) -> String {
         let (base, with) = (find(c.base), find(c.with));
         let paper = with.row.paper.abs_rel - base.row.paper.abs_rel;
         let ours_delta = ours(base).zip(ours(with)).map(|(b, w)| w - b);
-        let verdict = Verdict::of(paper, ours_delta);
+        let verdict = if base.constant_depth() || with.constant_depth() {
+            Verdict::ConstantDepth
+        } else {
+            Verdict::of(paper, ours_delta)
+        };
         if matches!(verdict, Verdict::Agrees | Verdict::Disagrees) {
             decided += 1;
             agree += usize::from(verdict == Verdict::Agrees);

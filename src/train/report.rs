@@ -39,6 +39,15 @@ pub struct RowResult {
     pub diverged: Option<Divergence>,
 }
 
+impl RowResult {
+    /// Whether the finished run's seven metrics equal the constant-depth baseline's: its
+    /// test predictions are constant per image (median scaling turns any constant into each
+    /// image's median ground truth), so the row learnt nothing the metrics can see.
+    pub fn constant_depth(&self) -> bool {
+        self.run.as_ref().is_some_and(|(m, _, _)| m.metrics == m.constant_depth_baseline)
+    }
+}
+
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     let bytes = crate::data::io::read(path)?;
     serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
@@ -124,7 +133,8 @@ pub fn render(
     let finished = results.iter().filter(|r| r.run.is_some()).count();
     out.push_str(&format!(
         "Runs `{}`: {finished} of {} rows finished. Each row: the paper's metrics (P) and ours \
-         (O); `const` is the constant-depth baseline on the same test images; checksums are the \
+         (O; `O, constant depth`: our metrics equal the baseline's, the row's depth is \
+         constant); `const` is the constant-depth baseline on the same test images; checksums are the \
          first 12 hex digits of sha256 (full values in `runs/{}/<row>/checksums.json`).\n\n",
         group,
         results.len(),
@@ -150,8 +160,9 @@ pub fn render(
             Some((m, c, t)) => {
                 let e = m.metrics;
                 let per_step = t.map(|t| format!("{:.2}", t.seconds_per_step)).unwrap_or_default();
+                let label = if r.constant_depth() { "O, constant depth" } else { "O" };
                 out.push_str(&format!(
-                    "| | | O | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {} | {} | `{}` | `{}` |\n",
+                    "| | | {label} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} / {:.3} | {} | {} | `{}` | `{}` |\n",
                     e.abs_rel, e.sq_rel, e.rmse, e.rmse_log, e.a1, e.a2, e.a3,
                     m.ratio_median, m.ratio_std, m.steps, per_step, &c.weights[..12], &c.predictions[..12]
                 ));

@@ -2,7 +2,12 @@
 
 use std::collections::BTreeSet;
 
-use monodepth_repro::train::comparisons::{COMPARISONS, Verdict};
+use monodepth_repro::ops::metrics::DepthErrors;
+use monodepth_repro::train::comparisons::{COMPARISONS, Verdict, render};
+use monodepth_repro::train::evaluate::RunMetrics;
+use monodepth_repro::train::report::RowResult;
+use monodepth_repro::train::rows::all_rows;
+use monodepth_repro::train::run::RunChecksums;
 
 /// The settings (field names of the row files) that `change` switches.
 fn switched(change: &str) -> &'static [&'static str] {
@@ -47,4 +52,65 @@ fn the_verdict_compares_signs() {
     assert_eq!(Verdict::of(0.0, Some(-0.01)), Verdict::PaperUnchanged);
     assert_eq!(Verdict::of(-0.01, Some(0.0)), Verdict::OursUnchanged);
     assert_eq!(Verdict::of(-0.01, None), Verdict::NotRun);
+}
+
+/// A finished run of `id` with abs_rel `abs_rel` and every other metric of the baseline.
+fn finished(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
+    let metrics = RunMetrics {
+        row: id.to_string(),
+        profile: "mini".to_string(),
+        seed: 2021,
+        steps: 100,
+        test_images: 2,
+        metrics: DepthErrors { abs_rel, ..baseline },
+        ratio_median: 10.0,
+        ratio_std: 0.1,
+        ratios: vec![10.0, 10.0],
+        constant_depth_baseline: baseline,
+    };
+    let checksums = RunChecksums {
+        weights: "0".repeat(64),
+        predictions: "1".repeat(64),
+        metrics: "2".repeat(64),
+        cpu: "test".to_string(),
+    };
+    RowResult { row: super::row(id), run: Some((metrics, checksums, None)), diverged: None }
+}
+
+#[test]
+fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
+    let baseline = DepthErrors {
+        abs_rel: 0.5,
+        sq_rel: 5.0,
+        rmse: 13.0,
+        rmse_log: 0.6,
+        a1: 0.3,
+        a2: 0.5,
+        a3: 0.7,
+    };
+    // M0 learns (0.40), M2 predicts a constant depth (its metrics are the baseline's), M1
+    // with auto-masking is better than M0 (the paper's sign too: 0.116 against 0.120).
+    let ran = [("M0", 0.40), ("M2", 0.5), ("M1", 0.39)];
+    let results: Vec<RowResult> = all_rows()
+        .into_iter()
+        .map(|row| match ran.iter().find(|(id, _)| *id == row.id) {
+            Some(&(id, abs_rel)) => finished(id, abs_rel, baseline),
+            None => RowResult { row, run: None, diverged: None },
+        })
+        .collect();
+    let constant: Vec<&str> =
+        results.iter().filter(|r| r.constant_depth()).map(|r| r.row.id.as_str()).collect();
+    assert_eq!(constant, ["M2"]);
+
+    let text = render(&results);
+    assert!(
+        text.contains("| uncertainty | M0 → M2 | +0.005 | +0.100 | a row's depth is constant |"),
+        "{text}"
+    );
+    // M0 -> M1 is not one of the paper's ablations; none of the pairs has both rows running
+    // and learning, so nothing is counted.
+    assert!(text.contains("in 0 of the 0 comparisons"), "{text}");
+    let section = monodepth_repro::train::report::render(&results, &[], "mini", None);
+    assert!(section.contains("| | | O, constant depth | 0.500 |"), "{section}");
+    assert!(section.contains("| | | O | 0.400 |"), "{section}");
 }
