@@ -111,7 +111,8 @@ impl Verdict {
     }
 }
 
-/// The markdown table of [`COMPARISONS`] over `results`, with a count of the verdicts.
+/// The markdown table of [`COMPARISONS`] over `results`, with a count of the verdicts;
+/// empty when no comparison has both rows finished.
 ///
 /// # Panics
 /// If a comparison names a row that `results` does not hold (all 43 rows are collected).
@@ -124,11 +125,12 @@ pub fn render(results: &[RowResult]) -> String {
     };
     let ours = |r: &RowResult| r.run.as_ref().map(|(m, _, _)| f64::from(m.metrics.abs_rel));
     let mut rows = String::new();
-    let (mut agree, mut decided) = (0, 0);
+    let (mut agree, mut decided, mut both_ran) = (0, 0, false);
     for c in COMPARISONS {
         let (base, with) = (find(c.base), find(c.with));
         let paper = with.row.paper.abs_rel - base.row.paper.abs_rel;
         let ours_delta = ours(base).zip(ours(with)).map(|(b, w)| w - b);
+        both_ran |= ours_delta.is_some();
         let verdict = if base.constant_depth() || with.constant_depth() {
             Verdict::ConstantDepth
         } else {
@@ -146,6 +148,9 @@ pub fn render(results: &[RowResult]) -> String {
             c.with,
             verdict.text()
         ));
+    }
+    if !both_ran {
+        return String::new();
     }
     format!(
         "The paper's ablations: change of abs_rel when one method is switched on (negative: it \

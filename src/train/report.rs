@@ -183,8 +183,11 @@ pub fn render(
             b.abs_rel, b.sq_rel, b.rmse, b.rmse_log, b.a1, b.a2, b.a3
         ));
     }
-    out.push('\n');
-    out.push_str(&crate::train::comparisons::render(results));
+    let comparisons = crate::train::comparisons::render(results);
+    if !comparisons.is_empty() {
+        out.push('\n');
+        out.push_str(&comparisons);
+    }
     if !warmups.is_empty() {
         out.push_str(
             "\nPose warm-ups (the runs whose pose nets the rows start from; \

@@ -110,6 +110,11 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
     // M0 -> M1 is not one of the paper's ablations; none of the pairs has both rows running
     // and learning, so nothing is counted.
     assert!(text.contains("in 0 of the 0 comparisons"), "{text}");
+    let only_m0: Vec<RowResult> = results
+        .iter()
+        .map(|r| if r.row.id == "M0" { r.clone() } else { RowResult { run: None, ..r.clone() } })
+        .collect();
+    assert_eq!(render(&only_m0), "", "no pair with both rows run: no table");
     let section = monodepth_repro::train::report::render(&results, &[], "mini", None);
     assert!(section.contains("| | | O, constant depth | 0.500 |"), "{section}");
     assert!(section.contains("| | | O | 0.400 |"), "{section}");
