@@ -393,11 +393,11 @@ pub const MINI_STEPS: u64 = 100;
 /// motion from random weights (REPRODUCING.md section 6, findings).
 ///
 /// - Scaled disparity and softplus: S1, monodepth2's scaled disparity. Its depth (median
-///   about 0.3 units after 100 steps) lies inside softplus's range, and the softplus rows
+///   about 0.2 units after 100 steps) lies inside softplus's range, and the softplus rows
 ///   learn with its pose net; an L1 warm-up for them was not tried.
-/// - Disparity: R1. Plain disparity's depth 1/sigmoid is at least 1, so S1's translation
-///   scale is too small for it by a factor of about 3: with S1's pose net R0 and R2 did not
-///   beat the constant-depth baseline (REPRODUCING.md, difference 41).
+/// - Disparity: R1. Plain disparity's depth 1/sigmoid is at least 1, so S1's translations
+///   are several times too short for it: with S1's pose net R0 and R2 did not beat the
+///   constant-depth baseline (REPRODUCING.md, difference 41).
 pub fn warmup_row(representation: Representation) -> &'static str {
     match representation {
         Representation::Disparity => "R1",
