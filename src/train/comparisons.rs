@@ -3,8 +3,8 @@
 //! REPRODUCING.md rest on numbers the code computed.
 //!
 //! Each [`Comparison`] changes one thing between two rows of Table 2 or 3 (the rows'
-//! settings say which; a test checks that the pair differs in the named setting only where
-//! the pair is a one-switch ablation). The verdict compares the sign of the change only: one
+//! settings say which; a test checks that each pair differs in exactly the settings its
+//! `change` names). The verdict compares the sign of the change only: one
 //! seed at 100 steps cannot resolve the paper's differences of a few thousandths.
 
 use crate::train::report::RowResult;

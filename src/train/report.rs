@@ -1,6 +1,6 @@
 //! `monodepth-repro report`: the results of every run of a profile beside the paper's
-//! numbers and the paper's ablations ([`crate::train::comparisons`]), written into REPRODUCING.md between two markers, and the scale-ratio plot (the
-//! paper's Fig. 4) as a PNG.
+//! numbers and the paper's ablations ([`crate::train::comparisons`]), written into
+//! REPRODUCING.md between two markers, and the scale-ratio plot (the paper's Fig. 4) as a PNG.
 //!
 //! The plot is drawn with the `image` crate (no font is available offline to label axes, so
 //! plotters was not used): one column per row in table order, a dot at the median scale
