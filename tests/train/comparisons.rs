@@ -54,8 +54,8 @@ fn the_verdict_compares_signs() {
     assert_eq!(Verdict::of(-0.01, None), Verdict::NotRun);
 }
 
-/// A finished run of `id` with abs_rel `abs_rel` and every other metric of the baseline.
-fn finished(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
+/// A made-up finished run of `id` with abs_rel `abs_rel` and every other metric of the baseline.
+fn fabricated_run(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
     let metrics = RunMetrics {
         row: id.to_string(),
         profile: "mini".to_string(),
@@ -94,7 +94,7 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
     let results: Vec<RowResult> = all_rows()
         .into_iter()
         .map(|row| match ran.iter().find(|(id, _)| *id == row.id) {
-            Some(&(id, abs_rel)) => finished(id, abs_rel, baseline),
+            Some(&(id, abs_rel)) => fabricated_run(id, abs_rel, baseline),
             None => RowResult { row, run: None, diverged: None },
         })
         .collect();
