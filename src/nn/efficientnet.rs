@@ -1,7 +1,7 @@
 //! EfficientNet-B0/B1/B2/B4 encoders in the layout of the reference implementation the paper
 //! names (`lukemelas/EfficientNet-PyTorch`, "efficientnet_pytorch"): MBConv blocks with
 //! squeeze-and-excitation and swish, compound width/depth scaling with `round_filters` /
-//! `round_repeats`, batch norm momentum 0.01 (TF 0.99) and epsilon 1e-3, TF "same" padding.
+//! `round_repeats`, batch norm momentum 0.01 (TF 0.99; configurable) and epsilon 1e-3, TF "same" padding.
 //!
 //! # Padding: dynamic "same"
 //! efficientnet_pytorch pads with `Conv2dStaticSamePadding` (amounts fixed from the native
@@ -84,11 +84,29 @@ pub struct EfficientNetConfig {
     pub depth: f64,
     /// Native (ImageNet) input resolution, used for Table 1's MAC count.
     pub resolution: usize,
+    /// Momentum of every batch norm's running statistics, PyTorch convention
+    /// ([`BN_MOMENTUM`] unless [`EfficientNetConfig::with_bn_momentum`] says otherwise).
+    pub bn_momentum: f64,
 }
 
 impl EfficientNetConfig {
     fn variant(name: &str, width: f64, depth: f64, resolution: usize) -> Self {
-        EfficientNetConfig { name: name.to_string(), width, depth, resolution }
+        EfficientNetConfig {
+            name: name.to_string(),
+            width,
+            depth,
+            resolution,
+            bn_momentum: BN_MOMENTUM,
+        }
+    }
+
+    /// The same network with batch norm momentum `momentum` (PyTorch convention: the weight of
+    /// the newest batch in the running statistics). DIFFERENCE from efficientnet_pytorch when
+    /// not [`BN_MOMENTUM`]: the mini profile's short from-scratch training uses 0.1
+    /// (REPRODUCING.md, difference 43).
+    pub fn with_bn_momentum(mut self, momentum: f64) -> Self {
+        self.bn_momentum = momentum;
+        self
     }
     /// efficientnet-b0: width 1.0, depth 1.0, 224.
     pub fn b0() -> Self {
@@ -150,7 +168,8 @@ impl EfficientNetConfig {
     pub fn init(&self, device: &Device) -> EfficientNetEncoder {
         let stem_channels = self.round_filters(32);
         let conv_stem = same_conv(3, stem_channels, 3, 2, 1, false, device);
-        let bn0 = bn(stem_channels, device);
+        let bn = |channels| batch_norm(channels, self.bn_momentum, device);
+        let bn0 = bn(stem_channels);
         let mut blocks = Vec::new();
         for (stage, repeats) in B0_STAGES.iter().zip(self.stage_repeats()) {
             let output = self.round_filters(stage.output);
@@ -163,6 +182,7 @@ impl EfficientNetConfig {
                     stage.kernel,
                     stride,
                     stage.expand,
+                    self.bn_momentum,
                     device,
                 ));
                 input = output;
@@ -175,7 +195,7 @@ impl EfficientNetConfig {
             bn0,
             blocks,
             conv_head: same_conv(last, head_channels, 1, 1, 1, false, device),
-            bn1: bn(head_channels, device),
+            bn1: bn(head_channels),
             taps: self.taps(),
             num_ch_enc: self.num_ch_enc(),
         }
@@ -199,8 +219,8 @@ fn same_conv(
         .init(device)
 }
 
-fn bn(channels: usize, device: &Device) -> BatchNorm {
-    BatchNormConfig::new(channels).with_momentum(BN_MOMENTUM).with_epsilon(BN_EPSILON).init(device)
+fn batch_norm(channels: usize, momentum: f64, device: &Device) -> BatchNorm {
+    BatchNormConfig::new(channels).with_momentum(momentum).with_epsilon(BN_EPSILON).init(device)
 }
 
 /// Mobile inverted bottleneck block with squeeze-and-excitation (efficientnet_pytorch
@@ -234,12 +254,14 @@ impl MbConvBlock {
         kernel: usize,
         stride: usize,
         expand: usize,
+        bn_momentum: f64,
         device: &Device,
     ) -> Self {
+        let bn = |channels| batch_norm(channels, bn_momentum, device);
         let expanded = input * expand;
         let squeezed = ((input as f64 * SE_RATIO) as usize).max(1);
         let (expand_conv, bn0) = if expand != 1 {
-            (Some(same_conv(input, expanded, 1, 1, 1, false, device)), Some(bn(expanded, device)))
+            (Some(same_conv(input, expanded, 1, 1, 1, false, device)), Some(bn(expanded)))
         } else {
             (None, None)
         };
@@ -247,11 +269,11 @@ impl MbConvBlock {
             expand_conv,
             bn0,
             depthwise_conv: same_conv(expanded, expanded, kernel, stride, expanded, false, device),
-            bn1: bn(expanded, device),
+            bn1: bn(expanded),
             se_reduce: same_conv(expanded, squeezed, 1, 1, 1, true, device),
             se_expand: same_conv(squeezed, expanded, 1, 1, 1, true, device),
             project_conv: same_conv(expanded, output, 1, 1, 1, false, device),
-            bn2: bn(output, device),
+            bn2: bn(output),
             identity_skip: stride == 1 && input == output,
         }
     }

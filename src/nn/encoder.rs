@@ -162,7 +162,14 @@ impl EncoderKind {
 
     /// Builds the encoder on `device` (see [`crate::nn::init`] for seeded builds).
     pub fn init(self, device: &Device) -> DepthEncoder {
-        match self.config() {
+        self.config().init(device)
+    }
+}
+
+impl EncoderConfig {
+    /// Builds the encoder on `device` (see [`crate::nn::init`] for seeded builds).
+    pub fn init(self, device: &Device) -> DepthEncoder {
+        match self {
             EncoderConfig::ResNet(cfg) => DepthEncoder::ResNet(cfg.init(device)),
             EncoderConfig::EfficientNet(cfg) => DepthEncoder::EfficientNet(cfg.init(device)),
         }

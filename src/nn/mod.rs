@@ -38,7 +38,7 @@ pub use decoder::{
 };
 pub use deformable::DeformableKernel;
 pub use efficientnet::{EfficientNetConfig, EfficientNetEncoder};
-pub use encoder::{DepthEncoder, EncoderKind, check_input_size};
+pub use encoder::{DepthEncoder, EncoderConfig, EncoderKind, check_input_size};
 pub use motion::{MotionNet, MotionNetConfig, MotionOutput};
 pub use pose::{BrightnessHead, PoseNet, PoseNetConfig, PoseOutput};
 pub use resnet::{ResNetConfig, ResNetEncoder};

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::data::profile::{DEFAULT_SEED, Profile};
 use crate::error::{Error, Result};
 use crate::experiment::{DepthEncoder, ExperimentRow, Occlusion, Representation, TableRow};
-use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
+use crate::nn::{BrightnessHead, DepthHead, EncoderConfig, EncoderKind, UncertaintyChannel};
 use crate::ops::geometry::CornerAlignment;
 
 /// The default run seed (parameter initialisation, data order, augmentation, tie noise).
@@ -195,6 +195,11 @@ pub struct TrainConfig {
     pub depth_pngs: usize,
     /// The depth encoder.
     pub encoder: EncoderKind,
+    /// Batch norm momentum of an EfficientNet encoder when it is not efficientnet_pytorch's
+    /// 0.01: 0.1 on the mini profile (difference 43); absent otherwise, and for ResNets (whose
+    /// batch norms use PyTorch's 0.1 on every profile).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub efficientnet_bn_momentum: Option<f64>,
     /// The depth decoder's output activation.
     pub depth_head: DepthHead,
     /// The decoder's uncertainty channel.
@@ -299,6 +304,12 @@ impl TrainConfig {
             eval_batch_size: 4,
             depth_pngs: 3,
             encoder: encoder_kind(s.depth_encoder),
+            efficientnet_bn_momentum: match (profile, encoder_kind(s.depth_encoder).config()) {
+                (TrainProfile::Mini, EncoderConfig::EfficientNet(_)) => {
+                    Some(MINI_EFFICIENTNET_BN_MOMENTUM)
+                }
+                _ => None,
+            },
             depth_head: match s.representation {
                 Representation::Softplus => DepthHead::Raw,
                 Representation::Disparity | Representation::ScaledDisparity => DepthHead::Sigmoid,
@@ -329,6 +340,17 @@ impl TrainConfig {
             },
             loss,
         })
+    }
+
+    /// How the depth encoder is built: [`TrainConfig::encoder`] with
+    /// [`TrainConfig::efficientnet_bn_momentum`] applied.
+    pub fn encoder_config(&self) -> EncoderConfig {
+        match (self.encoder.config(), self.efficientnet_bn_momentum) {
+            (EncoderConfig::EfficientNet(c), Some(m)) => {
+                EncoderConfig::EfficientNet(c.with_bn_momentum(m))
+            }
+            (config, _) => config,
+        }
     }
 
     /// The same row trained for `steps` steps instead of the profile's (the motion map's
@@ -406,6 +428,14 @@ pub fn warmup_row(representation: Representation) -> &'static str {
 }
 /// Steps of the mini profile's pose warm-up (run once, shared by every row).
 pub const MINI_WARMUP_STEPS: u64 = 100;
+/// Batch norm momentum of the EfficientNet encoders on the mini profile: PyTorch's default,
+/// which the ResNets use. efficientnet_pytorch's 0.01 averages the running statistics over
+/// about 100 steps, so after the mini profile's 100 steps from random weights 0.99^100 = 37%
+/// of them is still the initial (mean 0, variance 1), and the evaluated network is not the
+/// trained one: EfficientNet-B0's abs_rel 0.530 with those statistics, 0.369 with each test
+/// batch's own (REPRODUCING.md, difference 43). The paper's encoders start from ImageNet
+/// statistics, where 0.01 only refines them.
+pub const MINI_EFFICIENTNET_BN_MOMENTUM: f64 = 0.1;
 /// Harness choice: DML's effective motion weights (2 x 0.2 drift, 2 x 1.0 smoothing) scaled
 /// by 1/5, the ratio of monodepth2's photometric coefficient (1) to DML's (3 + 2).
 pub const MOTION_SPARSITY_WEIGHT: f64 = 0.08;

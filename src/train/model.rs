@@ -31,7 +31,7 @@ impl Model {
     /// ChaCha8 stream of the run seed (see [`crate::nn::init`]).
     pub fn new(config: &TrainConfig, device: &Device) -> Model {
         let seed = config.seed;
-        let depth_encoder = config.encoder.init(device).init_seeded(seed, "depth_encoder");
+        let depth_encoder = config.encoder_config().init(device).init_seeded(seed, "depth_encoder");
         let depth_decoder = DepthDecoderConfig::new(depth_encoder.num_ch_enc(), config.depth_head)
             .with_uncertainty(config.uncertainty_channel)
             .init(device)

@@ -95,3 +95,40 @@ fn a_steps_override_keeps_the_motion_schedule_shares_and_its_own_run_folder() {
     let motion = long.loss.motion.unwrap();
     assert_eq!((motion.start_step, motion.full_step), (250, 375));
 }
+
+#[test]
+fn only_mini_efficientnets_change_their_batch_norm_momentum() {
+    use monodepth_repro::backend::default_device;
+    use monodepth_repro::nn::DepthEncoder;
+    use monodepth_repro::nn::efficientnet::BN_MOMENTUM;
+    use monodepth_repro::train::config::MINI_EFFICIENTNET_BN_MOMENTUM;
+    use monodepth_repro::train::model::Model;
+
+    for row in all_rows() {
+        for profile in [TrainProfile::Smoke, TrainProfile::Mini, TrainProfile::Full] {
+            let config = TrainConfig::resolve(&row, profile, DEFAULT_RUN_SEED).unwrap();
+            let efficientnet = row.id.starts_with("EfficientNet");
+            let expected = (efficientnet && profile == TrainProfile::Mini)
+                .then_some(MINI_EFFICIENTNET_BN_MOMENTUM);
+            assert_eq!(config.efficientnet_bn_momentum, expected, "{} {profile:?}", row.id);
+        }
+    }
+    let momenta = |profile| {
+        let config = TrainConfig::resolve(&super::row("EfficientNet-B0"), profile, 1).unwrap();
+        let DepthEncoder::EfficientNet(encoder) =
+            Model::new(&config, &default_device()).depth_encoder
+        else {
+            panic!("EfficientNet-B0 built another encoder");
+        };
+        let mut momenta = vec![encoder.bn0.momentum, encoder.bn1.momentum];
+        for block in &encoder.blocks {
+            momenta.extend(block.bn0.as_ref().map(|bn| bn.momentum));
+            momenta.extend([block.bn1.momentum, block.bn2.momentum]);
+        }
+        momenta
+    };
+    let mini = momenta(TrainProfile::Mini);
+    assert!(mini.len() > 30 && mini.iter().all(|&m| m == MINI_EFFICIENTNET_BN_MOMENTUM));
+    assert!(momenta(TrainProfile::Smoke).iter().all(|&m| m == BN_MOMENTUM));
+    assert_ne!(MINI_EFFICIENTNET_BN_MOMENTUM, BN_MOMENTUM);
+}
