@@ -6,7 +6,9 @@ use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::config::{DEFAULT_RUN_SEED, TrainConfig, TrainProfile};
 use crate::train::rows::{find_rows, table_rows};
-use crate::train::run::{Checkpoints, DIVERGED_FILE, RunOptions, RunStatus, run_dir, run_row};
+use crate::train::run::{
+    Checkpoints, DIVERGED_FILE, RunOptions, RunStatus, run_dir, run_row, stored_config_is,
+};
 
 /// Arguments of `reproduce`.
 #[derive(Debug, clap::Args)]
@@ -76,12 +78,26 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
         checkpoints: Checkpoints::Periodic,
     };
     let mut diverged = Vec::new();
+    let mut stale = Vec::new();
     for (i, row) in rows.iter().enumerate() {
         let mut config = TrainConfig::resolve(row, args.profile, args.seed)?;
         if let Some(steps) = args.steps {
             config = config.with_steps(steps);
         }
         let dir = run_dir(&args.runs, &config);
+        let ended = dir.join("checksums.json").exists() || dir.join(DIVERGED_FILE).exists();
+        if ended && !args.force && !stored_config_is(&dir, &config)? {
+            eprintln!(
+                "[{}/{}] {}: the run in {} was made with another configuration than this code resolves (an older version); retrain it with `reproduce {} --force`",
+                i + 1,
+                rows.len(),
+                row.id,
+                dir.display(),
+                row.id
+            );
+            stale.push(row.id.clone());
+            continue;
+        }
         if dir.join("checksums.json").exists() && !args.force {
             eprintln!(
                 "[{}/{}] {}: finished run kept in {} (use --force to train again)",
@@ -158,19 +174,24 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
             RunStatus::Stopped { steps } => println!("{}: stopped after {steps} steps", row.id),
         }
     }
-    if diverged.is_empty() {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            "reproduce",
-            format!(
-                "{} of {} rows diverged (a non-finite loss; see diverged.json in their run directories): {}",
-                diverged.len(),
-                rows.len(),
-                diverged.join(", ")
-            ),
-        ))
+    let mut failures = Vec::new();
+    if !diverged.is_empty() {
+        failures.push(format!(
+            "{} of {} rows diverged (a non-finite loss; see diverged.json in their run directories): {}",
+            diverged.len(),
+            rows.len(),
+            diverged.join(", ")
+        ));
     }
+    if !stale.is_empty() {
+        failures.push(format!(
+            "{} of {} rows have a run of another configuration, kept and not retrained (use --force): {}",
+            stale.len(),
+            rows.len(),
+            stale.join(", ")
+        ));
+    }
+    if failures.is_empty() { Ok(()) } else { Err(Error::invalid("reproduce", failures.join("; "))) }
 }
 
 /// Arguments of `report`.

@@ -16,7 +16,7 @@ use crate::experiment::TableRow;
 use crate::train::cli::ReportArgs;
 use crate::train::evaluate::RunMetrics;
 use crate::train::rows::all_rows;
-use crate::train::run::{DIVERGED_FILE, Divergence, RunChecksums, Timing};
+use crate::train::run::{DIVERGED_FILE, Divergence, RunChecksums, Timing, run_is_current};
 
 /// The first line of the generated section of `group`.
 pub fn begin_marker(group: &str) -> String {
@@ -37,6 +37,9 @@ pub struct RowResult {
     pub run: Option<(RunMetrics, RunChecksums, Option<Timing>)>,
     /// Where an unfinished run stopped on a non-finite loss.
     pub diverged: Option<Divergence>,
+    /// The row's folder holds a run of another configuration than this code resolves (an
+    /// older version): neither its metrics nor its divergence are shown.
+    pub stale: bool,
 }
 
 impl RowResult {
@@ -62,6 +65,9 @@ pub fn collect(runs: &Path, group: &str) -> Result<Vec<RowResult>> {
         .into_iter()
         .map(|row| {
             let dir = runs.join(group).join(&row.id);
+            if dir.join("config.json").is_file() && !run_is_current(&dir)? {
+                return Ok(RowResult { row, run: None, diverged: None, stale: true });
+            }
             let checksums_path = dir.join("checksums.json");
             let run = if checksums_path.is_file() {
                 let timing_path = dir.join("timing.json");
@@ -77,7 +83,7 @@ pub fn collect(runs: &Path, group: &str) -> Result<Vec<RowResult>> {
             } else {
                 None
             };
-            Ok(RowResult { row, run, diverged })
+            Ok(RowResult { row, run, diverged, stale: false })
         })
         .collect()
 }
@@ -131,8 +137,12 @@ pub fn render(
 ) -> String {
     let mut out = format!("{}\n\n", begin_marker(group));
     let finished = results.iter().filter(|r| r.run.is_some()).count();
+    let stale = match results.iter().filter(|r| r.stale).count() {
+        0 => String::new(),
+        n => format!(" ({n} more have a run of an older configuration, not shown)"),
+    };
     out.push_str(&format!(
-        "Runs `{}`: {finished} of {} rows finished. Each row: the paper's metrics (P) and ours \
+        "Runs `{}`: {finished} of {} rows finished{stale}. Each row: the paper's metrics (P) and ours \
          (O; `O, constant depth`: our metrics equal the baseline's, the row's depth is \
          constant); `const` is the constant-depth baseline on the same test images; checksums are the \
          first 12 hex digits of sha256 (full values in `runs/{}/<row>/checksums.json`).\n\n",
@@ -172,6 +182,9 @@ pub fn render(
                     "| | | O | diverged at step {}: `{}` = {} | | | | | | | | | | | |\n",
                     d.step, d.term, d.value
                 )),
+                None if r.stale => out.push_str(
+                    "| | | O | stale: run with an older configuration, not shown | | | | | | | | | | | |\n",
+                ),
                 None => out.push_str("| | | O | not run | | | | | | | | | | | |\n"),
             },
         }

@@ -269,6 +269,50 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
 
 /// Refuses to overwrite a run, checks a resumed run's configuration (and drops its earlier
 /// outcome), writes `config.json`.
+/// Whether `dir/config.json` holds exactly `config`: `false` for a run of another seed,
+/// profile or code version (a configuration this code no longer resolves).
+///
+/// # Errors
+/// If `config.json` cannot be read.
+pub fn stored_config_is(dir: &Path, config: &TrainConfig) -> Result<bool> {
+    let existing = crate::data::io::read(&dir.join("config.json"))?;
+    Ok(existing == serde_json::to_vec_pretty(config).expect("config serialises"))
+}
+
+/// Whether the run in `dir` is one of this code: its `config.json` equals what its row,
+/// profile, seed and steps resolve to now. A run of an older configuration (another code
+/// version) or a config.json that does not parse is not current.
+///
+/// # Errors
+/// If `config.json` cannot be read.
+pub fn run_is_current(dir: &Path) -> Result<bool> {
+    let path = dir.join("config.json");
+    let Ok(stored) = serde_json::from_slice::<serde_json::Value>(&crate::data::io::read(&path)?)
+    else {
+        return Ok(false);
+    };
+    let field = |name: &str| stored.get(name).cloned();
+    let (Some(row), Some(profile), Some(seed), Some(steps)) =
+        (field("row"), field("profile"), field("seed"), field("steps"))
+    else {
+        return Ok(false);
+    };
+    let (Ok(row), Ok(profile), Ok(seed), Ok(steps)) = (
+        serde_json::from_value::<String>(row),
+        serde_json::from_value::<crate::train::TrainProfile>(profile),
+        serde_json::from_value::<u64>(seed),
+        serde_json::from_value::<u64>(steps),
+    ) else {
+        return Ok(false);
+    };
+    let Ok(mut rows) = crate::train::rows::find_rows(&[row]) else {
+        return Ok(false);
+    };
+    let config = TrainConfig::resolve(&rows.remove(0), profile, seed)?;
+    let config = if config.steps == steps { config } else { config.with_steps(steps) };
+    stored_config_is(dir, &config)
+}
+
 fn prepare_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Result<()> {
     let config_path = dir.join("config.json");
     let config_json = serde_json::to_vec_pretty(config).expect("config serialises");
@@ -276,8 +320,7 @@ fn prepare_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Re
         if options.force {
             std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, "removing", e))?;
         } else if options.resume {
-            let existing = crate::data::io::read(&config_path)?;
-            if existing != config_json {
+            if !stored_config_is(dir, config)? {
                 return Err(Error::invalid(
                     config_path.display().to_string(),
                     "expected the configuration of the run being resumed, found a different one (other seed, profile or code version); use --force to start over",

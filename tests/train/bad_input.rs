@@ -1,4 +1,5 @@
-//! Refusals: an existing run, a corrupted dataset, a diverging run, an unknown row id.
+//! Refusals: an existing run, a run of another configuration, a corrupted dataset, a
+//! diverging run, an unknown row id.
 
 use std::process::Command;
 
@@ -20,6 +21,35 @@ fn an_existing_run_is_not_overwritten_without_force() {
     assert!(error.contains("finished run exists") && error.contains("--force"), "{error}");
     let again = super::finished(&r0(), &RunOptions { force: true, ..options });
     assert_eq!(first, again);
+}
+
+#[test]
+fn reproduce_names_a_finished_run_of_another_configuration_instead_of_keeping_it() {
+    use monodepth_repro::train::cli::{ReproduceArgs, reproduce};
+    let runs = tempfile::tempdir().unwrap();
+    let mut older = r0();
+    older.optimizer.learning_rate = 2e-4; // as if an older version had resolved R0 so
+    super::finished(&older, &super::options(runs.path(), Checkpoints::Off));
+    let checksums = runs.path().join("smoke/R0/checksums.json");
+    let before = std::fs::read(&checksums).unwrap();
+    let args = |force| ReproduceArgs {
+        rows: vec!["R0".to_string()],
+        table: None,
+        profile: TrainProfile::Smoke,
+        seed: DEFAULT_RUN_SEED,
+        data: Some(super::smoke_root()),
+        runs: runs.path().to_path_buf(),
+        steps: None,
+        resume: true,
+        force,
+    };
+    let error = reproduce(&args(false)).unwrap_err().to_string();
+    assert!(error.contains("another configuration") && error.contains("R0"), "{error}");
+    assert!(error.contains("--force"), "{error}");
+    assert_eq!(std::fs::read(&checksums).unwrap(), before, "the older run is left as it was");
+    reproduce(&args(true)).unwrap();
+    assert_ne!(std::fs::read(&checksums).unwrap(), before);
+    reproduce(&args(false)).expect("a run of this configuration is kept");
 }
 
 #[test]

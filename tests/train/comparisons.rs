@@ -74,7 +74,12 @@ fn fabricated_run(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
         metrics: "2".repeat(64),
         cpu: "test".to_string(),
     };
-    RowResult { row: super::row(id), run: Some((metrics, checksums, None)), diverged: None }
+    RowResult {
+        row: super::row(id),
+        run: Some((metrics, checksums, None)),
+        diverged: None,
+        stale: false,
+    }
 }
 
 #[test]
@@ -95,7 +100,7 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
         .into_iter()
         .map(|row| match ran.iter().find(|(id, _)| *id == row.id) {
             Some(&(id, abs_rel)) => fabricated_run(id, abs_rel, baseline),
-            None => RowResult { row, run: None, diverged: None },
+            None => RowResult { row, run: None, diverged: None, stale: false },
         })
         .collect();
     let constant: Vec<&str> =

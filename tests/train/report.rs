@@ -7,18 +7,21 @@ use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
 #[test]
-fn the_report_shows_finished_and_diverged_rows_beside_the_paper() {
+fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     let runs = tempfile::tempdir().unwrap();
-    let mut config =
-        TrainConfig::resolve(&super::row("R0"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
-    config.pose_init = PoseInit::WarmUp { row: "S1".to_string(), steps: 2 };
+    let resolve = |id: &str| {
+        TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap()
+    };
     let options = super::options(runs.path(), Checkpoints::Off);
-    let sums = super::finished(&config, &options);
+    let sums = super::finished(&resolve("R0"), &options);
     // R1: R0 with min reprojection, the first of the paper's ablations.
-    let mut r1 =
-        TrainConfig::resolve(&super::row("R1"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
-    r1.pose_init = config.pose_init.clone();
-    super::finished(&r1, &options);
+    super::finished(&resolve("R1"), &options);
+    // S0 with a pose warm-up, which this code does not resolve for the smoke profile: a run
+    // of another configuration (as after a code change), so the report must not show it.
+    // It also trains the warm-up the report lists.
+    let mut s0 = resolve("S0");
+    s0.pose_init = PoseInit::WarmUp { row: "S1".to_string(), steps: 2 };
+    let stale = super::finished(&s0, &options);
     let abs_rel = |id: &str| {
         let bytes = std::fs::read(runs.path().join("smoke").join(id).join("metrics.json")).unwrap();
         let metrics: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
@@ -53,7 +56,12 @@ fn the_report_shows_finished_and_diverged_rows_beside_the_paper() {
     assert!(first.contains(&format!("`{}`", &sums.weights[..12])), "{first}");
     assert!(first.contains("diverged at step 7: `smoothness` = NaN"), "{first}");
     assert!(first.contains("| | | O | not run |"), "{first}");
-    assert!(first.contains("2 of 43 rows finished"), "{first}");
+    assert!(
+        first.contains("2 of 43 rows finished (1 more have a run of an older configuration"),
+        "{first}"
+    );
+    assert!(first.contains("| | | O | stale: run with an older configuration"), "{first}");
+    assert!(!first.contains(&stale.weights[..12]), "the stale run's numbers are not shown");
     // The paper: R1 0.121 against R0 0.123.
     let verdict = if ours < 0.0 { "agrees" } else { "**disagrees**" };
     let line = format!("| min reprojection | R0 → R1 | -0.002 | {ours:+.3} | {verdict} |");
