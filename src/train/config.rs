@@ -126,10 +126,12 @@ pub struct LossConfig {
     pub min_depth: f64,
     /// Scaled-disparity bounds (0.1, 100).
     pub max_depth: f64,
-    /// Depth bounds `(min, max)` applied to the disparity and softplus representations in
-    /// training and evaluation (harness choice, the scaled-disparity bounds 0.1 and 100;
-    /// `None` for scaled disparity, bounded by construction). Without them auto-masked
-    /// softplus rows drift to depth ~e^-38 at the coarse scales and diverge (REPRODUCING.md).
+    /// Depth bounds `(min, max)` of the representation's output in training and evaluation:
+    /// plain disparity's sigmoid is clamped to `[1/max, 1/min]` = `[0.01, 10]` (harness
+    /// choice, the scaled-disparity bounds 0.1 and 100); `None` for scaled disparity (bounded
+    /// by construction) and for softplus, whose depth is used as predicted, like RMD's
+    /// (REPRODUCING.md, difference 29: a clamp at 0.1 has zero gradient below it and
+    /// collapsed the uncertainty rows to constant depth).
     pub depth_clamp: Option<(f64, f64)>,
     /// Weight of the inverse depth variance (1e-6 for disparity and softplus; `None`: off).
     pub variance_weight: Option<f64>,
@@ -276,8 +278,8 @@ impl TrainConfig {
             min_depth: 0.1,
             max_depth: 100.0,
             depth_clamp: match s.representation {
-                Representation::Disparity | Representation::Softplus => Some((0.1, 100.0)),
-                Representation::ScaledDisparity => None,
+                Representation::Disparity => Some((0.1, 100.0)),
+                Representation::ScaledDisparity | Representation::Softplus => None,
             },
             variance_weight: match s.representation {
                 Representation::Disparity | Representation::Softplus => Some(1e-6),
