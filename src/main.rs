@@ -102,8 +102,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Report(args) => {
-            let out = monodepth_repro::train::report::report(&args)?;
-            println!("wrote the results section of {}", out.display());
+            let outcome = monodepth_repro::train::report::report(&args)?;
+            for change in &outcome.records {
+                println!("{change}");
+            }
+            println!("wrote the results section of {}", outcome.out.display());
             Ok(ExitCode::SUCCESS)
         }
         Command::Data(command) => {

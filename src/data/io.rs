@@ -45,3 +45,38 @@ pub fn read_text(path: &Path) -> Result<String> {
     let bytes = read(path)?;
     String::from_utf8(bytes).map_err(|e| Error::parse(path, format!("expected UTF-8 text: {e}")))
 }
+
+/// The lock file that guards building `path`: its hidden sibling `.<name>.lock`.
+pub fn lock_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.lock"))
+}
+
+/// Takes an exclusive advisory lock on `path` (created if missing; its content is not used)
+/// and holds it until the returned file is dropped. When another process (or another open of
+/// the file) holds it, `on_wait` is called once and the call blocks until it is released.
+/// Used so that two `reproduce` processes never build the same dataset or warm-up at once:
+/// the second waits and then finds the first one's result.
+///
+/// # Errors
+/// If the lock file cannot be created or locked.
+pub fn lock_exclusive(path: &Path, on_wait: impl FnOnce()) -> Result<std::fs::File> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        create_dir_all(parent)?;
+    }
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(path)
+        .map_err(|e| Error::io(path, "opening lock file", e))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => {
+            on_wait();
+            file.lock().map_err(|e| Error::io(path, "locking", e))?;
+            Ok(file)
+        }
+        Err(std::fs::TryLockError::Error(e)) => Err(Error::io(path, "locking", e)),
+    }
+}

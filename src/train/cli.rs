@@ -195,14 +195,17 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
 }
 
 /// Arguments of `report`.
-#[derive(Debug, clap::Args)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct ReportArgs {
     /// Which runs to report.
     #[arg(long, value_enum, default_value = "mini")]
     pub profile: TrainProfile,
-    /// Where the runs are.
+    /// Where the runs are (their small files are recorded into `--results` first).
     #[arg(long, default_value = "runs")]
     pub runs: PathBuf,
+    /// Where the committed records of the runs are kept and read from.
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
     /// Report the runs made with `reproduce --steps N` (runs/<profile>-<N>steps/).
     #[arg(long)]
     pub steps: Option<u64>,

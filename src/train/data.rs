@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::data::generate::{DatasetInfo, generate};
+use crate::data::io::{lock_exclusive, lock_path};
 use crate::data::manifest::{MANIFEST_NAME, verify};
 use crate::error::{Error, Result};
 use crate::train::config::TrainConfig;
@@ -51,6 +52,17 @@ pub fn prepare_data(
         return Ok(root);
     };
     let spec = profile.spec(config.data.dataset_seed, Some(config.data.stored_resolution))?;
+    // Two `reproduce` processes may start at once: the second waits for the first's dataset
+    // instead of building (and clearing) the same partial directory.
+    let _lock = if root.exists() {
+        None
+    } else {
+        Some(lock_exclusive(&lock_path(&root), || {
+            if progress {
+                eprintln!("waiting for another process that is generating {}", root.display());
+            }
+        })?)
+    };
     if !root.exists() {
         let bar = if progress {
             let bar = ProgressBar::new(spec.frame_count() as u64);

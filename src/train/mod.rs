@@ -14,6 +14,7 @@
 //! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
 //! | [`fingerprint`] | the CPU features that pinned checksums depend on |
+//! | [`records`] | `results/<profile>/<row>/`: the committed small files of each run |
 //! | [`report`] | result tables and the scale-ratio plot in REPRODUCING.md |
 //! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
 //! | [`cli`] | `reproduce` and `report` |
@@ -35,6 +36,7 @@ pub mod fingerprint;
 pub mod loss;
 pub mod model;
 pub mod oracle;
+pub mod records;
 pub mod report;
 pub mod rows;
 pub mod run;

@@ -1,6 +1,8 @@
 //! `monodepth-repro report`: the results of every run of a profile beside the paper's
 //! numbers and the paper's ablations ([`crate::train::comparisons`]), written into
 //! REPRODUCING.md between two markers, and the scale-ratio plot (the paper's Fig. 4) as a PNG.
+//! It first records the runs in `runs/` into `results/` ([`crate::train::records`]) and
+//! then reads `results/` only, so the tables need no weights and survive a fresh clone.
 //!
 //! The plot is drawn with the `image` crate (no font is available offline to label axes, so
 //! plotters was not used): one column per row in table order, a dot at the median scale
@@ -15,6 +17,7 @@ use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::cli::ReportArgs;
 use crate::train::evaluate::RunMetrics;
+use crate::train::records::{RecordChange, record_runs};
 use crate::train::rows::all_rows;
 use crate::train::run::{DIVERGED_FILE, Divergence, RunChecksums, Timing, run_is_current};
 
@@ -56,15 +59,16 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
 }
 
-/// Reads every row's run in `runs/<group>/` (a profile name, or `<profile>-<N>steps`).
+/// Reads every row's record in `results/<group>/` (a profile name, or
+/// `<profile>-<N>steps`; the same layout as `runs/`).
 ///
 /// # Errors
 /// A finished run whose files do not parse.
-pub fn collect(runs: &Path, group: &str) -> Result<Vec<RowResult>> {
+pub fn collect(results: &Path, group: &str) -> Result<Vec<RowResult>> {
     all_rows()
         .into_iter()
         .map(|row| {
-            let dir = runs.join(group).join(&row.id);
+            let dir = results.join(group).join(&row.id);
             if dir.join("config.json").is_file() && !run_is_current(&dir)? {
                 return Ok(RowResult { row, run: None, diverged: None, stale: true });
             }
@@ -91,7 +95,7 @@ pub fn collect(runs: &Path, group: &str) -> Result<Vec<RowResult>> {
 /// A finished pose warm-up ([`crate::train::warmup`]) of the profile.
 #[derive(Debug, Clone)]
 pub struct WarmupResult {
-    /// Its folder name under `runs/<profile>/warmup/` (`<row>-<steps>steps-seed<seed>`).
+    /// Its folder name under `results/<profile>/warmup/` (`<row>-<steps>steps-seed<seed>`).
     pub name: String,
     /// Its metrics.
     pub metrics: RunMetrics,
@@ -99,12 +103,12 @@ pub struct WarmupResult {
     pub checksums: RunChecksums,
 }
 
-/// The finished warm-ups in `runs/<profile>/warmup/`, by folder name.
+/// The finished warm-ups in `results/<profile>/warmup/`, by folder name.
 ///
 /// # Errors
 /// A finished warm-up whose files do not parse, or an unreadable folder.
-pub fn collect_warmups(runs: &Path, profile: &str) -> Result<Vec<WarmupResult>> {
-    let root = runs.join(profile).join("warmup");
+pub fn collect_warmups(results: &Path, profile: &str) -> Result<Vec<WarmupResult>> {
+    let root = results.join(profile).join("warmup");
     if !root.is_dir() {
         return Ok(Vec::new());
     }
@@ -145,7 +149,7 @@ pub fn render(
         "Runs `{}`: {finished} of {} rows finished{stale}. Each row: the paper's metrics (P) and ours \
          (O; `O, constant depth`: our metrics equal the baseline's, the row's depth is \
          constant); `const` is the constant-depth baseline on the same test images; checksums are the \
-         first 12 hex digits of sha256 (full values in `runs/{}/<row>/checksums.json`).\n\n",
+         first 12 hex digits of sha256 (full values in `results/{}/<row>/checksums.json`).\n\n",
         group,
         results.len(),
         group
@@ -204,7 +208,7 @@ pub fn render(
     if !warmups.is_empty() {
         out.push_str(
             "\nPose warm-ups (the runs whose pose nets the rows start from; \
-             `runs/<profile>/warmup/<name>/`):\n\n| warm-up | abs_rel | a1 | ratio med / std | steps | weights |\n|---|---|---|---|---|---|\n",
+             `results/<profile>/warmup/<name>/`):\n\n| warm-up | abs_rel | a1 | ratio med / std | steps | weights |\n|---|---|---|---|---|---|\n",
         );
         for w in warmups {
             let m = &w.metrics;
@@ -300,16 +304,27 @@ pub fn splice(text: &str, group: &str, section: &str) -> String {
     }
 }
 
-/// Runs `report`.
+/// What [`report`] did.
+#[derive(Debug, Clone)]
+pub struct ReportOutcome {
+    /// The markdown file written.
+    pub out: PathBuf,
+    /// Every ended run found in `runs/` and what recording it did.
+    pub records: Vec<RecordChange>,
+}
+
+/// Runs `report`: records the ended runs of `runs/` into `results/`, then writes the
+/// section and the plot from `results/`.
 ///
 /// # Errors
-/// Unreadable run files or an unwritable output.
-pub fn report(args: &ReportArgs) -> Result<PathBuf> {
+/// Unreadable run files, an unwritable record or output.
+pub fn report(args: &ReportArgs) -> Result<ReportOutcome> {
     let group = match args.steps {
         Some(steps) => format!("{}-{steps}steps", args.profile.name()),
         None => args.profile.name().to_string(),
     };
-    let results = collect(&args.runs, &group)?;
+    let records = record_runs(&args.runs, &args.results, &group)?;
+    let results = collect(&args.results, &group)?;
     let plot_path = args.figures.join(format!("scale_ratios_{group}.png"));
     let plot = match scale_ratio_plot(&results)? {
         Some(png) => {
@@ -318,7 +333,7 @@ pub fn report(args: &ReportArgs) -> Result<PathBuf> {
         }
         None => None,
     };
-    let warmups = collect_warmups(&args.runs, args.profile.name())?;
+    let warmups = collect_warmups(&args.results, args.profile.name())?;
     let section = render(&results, &warmups, &group, plot.as_deref());
     let text = if args.out.exists() {
         String::from_utf8_lossy(&crate::data::io::read(&args.out)?).into_owned()
@@ -326,5 +341,5 @@ pub fn report(args: &ReportArgs) -> Result<PathBuf> {
         String::new()
     };
     write_atomic(&args.out, splice(&text, &group, &section).as_bytes())?;
-    Ok(args.out.clone())
+    Ok(ReportOutcome { out: args.out.clone(), records })
 }

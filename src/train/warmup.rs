@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 use burn::module::Module;
 use burn::tensor::Device;
 
+use crate::data::io::{lock_exclusive, lock_path};
 use crate::error::{Error, Result};
 use crate::nn::pose::{PoseDecoder, PoseNet};
 use crate::train::checkpoint;
@@ -93,6 +94,20 @@ pub fn initial_model(config: &TrainConfig, options: &RunOptions, device: &Device
 /// The checksums of the finished warm-up in `dir`, training or resuming it first.
 fn finished_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Result<RunChecksums> {
     let checksums_path = dir.join("checksums.json");
+    // A second process that needs the same warm-up waits for the first one's instead of
+    // training into the same folder.
+    let _lock = if checksums_path.is_file() {
+        None
+    } else {
+        Some(lock_exclusive(&lock_path(dir), || {
+            if options.progress {
+                eprintln!(
+                    "waiting for another process that is training the warm-up {}",
+                    dir.display()
+                );
+            }
+        })?)
+    };
     if !checksums_path.is_file() {
         if options.progress {
             eprintln!(

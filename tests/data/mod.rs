@@ -5,6 +5,7 @@ mod bad_input;
 mod formats;
 mod generator;
 mod loader;
+mod locks;
 mod splits;
 
 use std::path::{Path, PathBuf};

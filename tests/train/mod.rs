@@ -3,6 +3,7 @@
 
 mod bad_input;
 mod comparisons;
+mod concurrent;
 mod config;
 mod determinism;
 mod oracle;

@@ -1,4 +1,5 @@
-//! `report` writes the results section between its markers, idempotently, and the plot.
+//! `report` records the runs into `results/`, writes the results section between its markers
+//! from the records alone, idempotently, and the plot.
 
 use monodepth_repro::train::cli::ReportArgs;
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, PoseInit};
@@ -30,6 +31,8 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     let ours = abs_rel("R1") - abs_rel("R0");
     let s1 = runs.path().join("smoke/S1");
     std::fs::create_dir_all(&s1).unwrap();
+    std::fs::write(s1.join("config.json"), serde_json::to_vec_pretty(&resolve("S1")).unwrap())
+        .unwrap();
     std::fs::write(
         s1.join("diverged.json"),
         r#"{"step": 7, "term": "smoothness", "value": "NaN"}"#,
@@ -38,14 +41,48 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     let out = runs.path().join("REPRODUCING.md");
     let (begin, end) = (begin_marker("smoke"), end_marker("smoke"));
     std::fs::write(&out, format!("# Title\n\nbefore\n\n{begin}\nold\n{end}\n\nafter\n")).unwrap();
+    // S0's record as an older version of the code would have left it: a stale record.
+    let results = tempfile::tempdir().unwrap();
+    let s0_record = results.path().join("smoke/S0");
+    std::fs::create_dir_all(&s0_record).unwrap();
+    for file in ["config.json", "metrics.json", "checksums.json"] {
+        std::fs::copy(runs.path().join("smoke/S0").join(file), s0_record.join(file)).unwrap();
+    }
     let args = ReportArgs {
         profile: TrainProfile::Smoke,
         runs: runs.path().to_path_buf(),
+        results: results.path().to_path_buf(),
         out: out.clone(),
         figures: runs.path().join("docs"),
         steps: None,
     };
-    report(&args).unwrap();
+    let outcome = report(&args).unwrap();
+    let record = |id: &str| results.path().join("smoke").join(id);
+    let mut recorded: Vec<String> = outcome.records.iter().map(ToString::to_string).collect();
+    recorded.sort();
+    assert_eq!(
+        recorded.len(),
+        5,
+        "R0, R1, the diverged S1, the warm-up, the stale S0: {recorded:?}"
+    );
+    assert!(
+        recorded.iter().any(|c| c.starts_with("not recorded: ") && c.contains("S0")),
+        "{recorded:?}"
+    );
+    for (id, file) in [
+        ("R0", "checksums.json"),
+        ("R0", "loss.csv"),
+        ("R1", "metrics.json"),
+        ("S1", "diverged.json"),
+    ] {
+        assert_eq!(
+            std::fs::read(record(id).join(file)).unwrap(),
+            std::fs::read(runs.path().join("smoke").join(id).join(file)).unwrap(),
+            "{id}/{file} is recorded as it is"
+        );
+    }
+    assert!(!record("S0").join("loss.csv").exists(), "a stale run is not recorded");
+    assert!(record("warmup/S1-2steps-seed2021/checksums.json").is_file());
     let first = std::fs::read_to_string(&out).unwrap();
     assert!(
         first.starts_with("# Title\n\nbefore\n\n") && first.ends_with("\n\nafter\n"),
@@ -71,6 +108,28 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     assert!(first.contains("| auto-mask | R1 → R2 | -0.002 |  | not run |"), "{first}");
     assert!(first.contains("| S1-2steps-seed2021 | "), "the warm-up is listed: {first}");
     assert!(runs.path().join("docs/scale_ratios_smoke.png").is_file());
-    report(&args).unwrap();
+    let again = report(&args).unwrap();
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first, "a second report changes nothing");
+    assert!(
+        again.records.iter().any(|c| c.to_string().contains("unchanged")),
+        "{:?}",
+        again.records
+    );
+
+    // The records alone make the report: a fresh clone has no runs/.
+    let no_runs = tempfile::tempdir().unwrap();
+    let from_records = ReportArgs { runs: no_runs.path().to_path_buf(), ..args.clone() };
+    assert!(report(&from_records).unwrap().records.is_empty());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), first, "the records give the same section");
+
+    // A record of other results (here: altered weights) is replaced by the run, and said so.
+    let checksums = record("R0").join("checksums.json");
+    let altered =
+        std::fs::read_to_string(&checksums).unwrap().replace(&sums.weights, &"0".repeat(64));
+    std::fs::write(&checksums, altered).unwrap();
+    let replaced = report(&args).unwrap();
+    let line =
+        replaced.records.iter().map(ToString::to_string).find(|c| c.contains("replacing")).unwrap();
+    assert!(line.contains(&format!("{} -> {}", "0".repeat(64), sums.weights)), "{line}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
 }

@@ -1,0 +1,148 @@
+//! `results/<group>/<row>/`: the committed record of each run, the input of `report`.
+//!
+//! A run's folder in `runs/` holds its weights and checkpoints (hundreds of MB, not
+//! committed) beside a few small files. `report` copies those small files of every run of
+//! this code ([`RECORD_FILES`]) into `results/`, which is under version control, and renders
+//! the tables from `results/` alone: a table completed over several invocations, machines or
+//! sessions survives a fresh clone, and re-running a row that was recorded must leave
+//! `git status` clean except for `timing.json` (wall times are the one non-deterministic file).
+//!
+//! A row's run of another configuration than this code resolves (an older version) is not
+//! recorded; a record is replaced only by a current run of the same row. Warm-ups are
+//! recorded as found: the rows that use one check its configuration and weights
+//! ([`crate::train::warmup`]).
+
+use std::path::{Path, PathBuf};
+
+use crate::data::io::{create_dir_all, read, write_atomic};
+use crate::error::{Error, Result};
+use crate::train::run::{DIVERGED_FILE, RunChecksums, run_is_current};
+
+/// The files of a run folder that make its record (those present are copied).
+pub const RECORD_FILES: [&str; 6] =
+    ["config.json", "metrics.json", "checksums.json", "timing.json", "loss.csv", DIVERGED_FILE];
+
+/// What recording one run folder did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RecordChange {
+    /// No record existed.
+    New(PathBuf),
+    /// The record's checksums differ from the run's: (record, old weights, new weights).
+    Replaced(PathBuf, String, String),
+    /// A current run, recorded before with the same files (but for `timing.json`).
+    Same(PathBuf),
+    /// The run folder holds a run of another configuration: not recorded.
+    Stale(PathBuf),
+}
+
+/// A run folder has ended when it holds checksums (finished) or a divergence.
+fn ended(dir: &Path) -> bool {
+    dir.join("checksums.json").is_file() || dir.join(DIVERGED_FILE).is_file()
+}
+
+fn weights_of(dir: &Path) -> Option<String> {
+    let bytes = read(&dir.join("checksums.json")).ok()?;
+    serde_json::from_slice::<RunChecksums>(&bytes).ok().map(|c| c.weights)
+}
+
+fn sorted_subdirs(root: &Path) -> Result<Vec<PathBuf>> {
+    if !root.is_dir() {
+        return Ok(Vec::new());
+    }
+    let mut dirs = Vec::new();
+    for entry in std::fs::read_dir(root).map_err(|e| Error::io(root, "listing", e))? {
+        let path = entry.map_err(|e| Error::io(root, "listing", e))?.path();
+        if path.is_dir() {
+            dirs.push(path);
+        }
+    }
+    dirs.sort();
+    Ok(dirs)
+}
+
+/// Copies the record files of the ended run in `run` into `record` (removing record files
+/// the run does not have, such as a divergence a later run cleared).
+fn sync(run: &Path, record: &Path) -> Result<RecordChange> {
+    let before = weights_of(record);
+    let existed = record.join("config.json").is_file();
+    let unchanged = existed
+        && RECORD_FILES.iter().filter(|f| **f != "timing.json").all(|f| {
+            let (a, b) = (run.join(f), record.join(f));
+            match (a.is_file(), b.is_file()) {
+                (true, true) => read(&a).ok() == read(&b).ok(),
+                (false, false) => true,
+                _ => false,
+            }
+        });
+    create_dir_all(record)?;
+    for file in RECORD_FILES {
+        let (from, to) = (run.join(file), record.join(file));
+        if from.is_file() {
+            write_atomic(&to, &read(&from)?)?;
+        } else if to.is_file() {
+            std::fs::remove_file(&to).map_err(|e| Error::io(&to, "removing", e))?;
+        }
+    }
+    let record = record.to_path_buf();
+    Ok(match (existed, unchanged) {
+        (false, _) => RecordChange::New(record),
+        (true, true) => RecordChange::Same(record),
+        (true, false) => RecordChange::Replaced(
+            record.clone(),
+            before.unwrap_or_else(|| "none".to_string()),
+            weights_of(&record).unwrap_or_else(|| "none".to_string()),
+        ),
+    })
+}
+
+/// Records every ended run of `runs/<group>/` (rows and, under `warmup/`, the pose
+/// warm-ups) into `results/<group>/`, in folder-name order.
+///
+/// # Errors
+/// Unreadable run files or an unwritable record.
+pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<RecordChange>> {
+    let mut changes = Vec::new();
+    let mut folders = Vec::new();
+    for dir in sorted_subdirs(&runs.join(group))? {
+        if dir.file_name().is_some_and(|n| n == "warmup") {
+            for warmup in sorted_subdirs(&dir)? {
+                folders.push((warmup.clone(), results.join(group).join("warmup"), true));
+            }
+        } else {
+            folders.push((dir, results.join(group), false));
+        }
+    }
+    for (dir, parent, warmup) in folders {
+        if !ended(&dir) || !dir.join("config.json").is_file() {
+            continue;
+        }
+        let record = parent.join(dir.file_name().expect("a folder"));
+        if warmup || run_is_current(&dir)? {
+            changes.push(sync(&dir, &record)?);
+        } else {
+            changes.push(RecordChange::Stale(dir));
+        }
+    }
+    Ok(changes)
+}
+
+impl std::fmt::Display for RecordChange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RecordChange::New(record) => write!(f, "recorded {} (new)", record.display()),
+            RecordChange::Replaced(record, old, new) => write!(
+                f,
+                "recorded {}, replacing a record of other results (weights sha256 {old} -> {new}; `git diff` shows what changed)",
+                record.display()
+            ),
+            RecordChange::Same(record) => {
+                write!(f, "recorded {} (unchanged but for its wall times)", record.display())
+            }
+            RecordChange::Stale(run) => write!(
+                f,
+                "not recorded: {} holds a run of an older configuration (retrain it with --force)",
+                run.display()
+            ),
+        }
+    }
+}
