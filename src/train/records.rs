@@ -45,7 +45,11 @@ fn weights_of(dir: &Path) -> Option<String> {
     serde_json::from_slice::<RunChecksums>(&bytes).ok().map(|c| c.weights)
 }
 
-fn sorted_subdirs(root: &Path) -> Result<Vec<PathBuf>> {
+/// The folders directly in `root`, sorted by name (none when `root` does not exist).
+///
+/// # Errors
+/// An unreadable `root`.
+pub fn sorted_subdirs(root: &Path) -> Result<Vec<PathBuf>> {
     if !root.is_dir() {
         return Ok(Vec::new());
     }

@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::cli::ReportArgs;
 use crate::train::evaluate::RunMetrics;
-use crate::train::records::{RecordChange, record_runs};
+use crate::train::records::{RecordChange, record_runs, sorted_subdirs};
 use crate::train::rows::all_rows;
 use crate::train::run::{DIVERGED_FILE, Divergence, RunChecksums, Timing, run_is_current};
 
@@ -108,20 +108,9 @@ pub struct WarmupResult {
 /// # Errors
 /// A finished warm-up whose files do not parse, or an unreadable folder.
 pub fn collect_warmups(results: &Path, profile: &str) -> Result<Vec<WarmupResult>> {
-    let root = results.join(profile).join("warmup");
-    if !root.is_dir() {
-        return Ok(Vec::new());
-    }
-    let entries = std::fs::read_dir(&root).map_err(|e| Error::io(&root, "listing", e))?;
-    let mut dirs = Vec::new();
-    for entry in entries {
-        let path = entry.map_err(|e| Error::io(&root, "listing", e))?.path();
-        if path.join("checksums.json").is_file() {
-            dirs.push(path);
-        }
-    }
-    dirs.sort();
-    dirs.iter()
+    sorted_subdirs(&results.join(profile).join("warmup"))?
+        .iter()
+        .filter(|dir| dir.join("checksums.json").is_file())
         .map(|dir| {
             Ok(WarmupResult {
                 name: dir.file_name().expect("a folder").to_string_lossy().into_owned(),
