@@ -80,3 +80,26 @@ pub fn lock_exclusive(path: &Path, on_wait: impl FnOnce()) -> Result<std::fs::Fi
         Err(std::fs::TryLockError::Error(e)) => Err(Error::io(path, "locking", e)),
     }
 }
+
+/// Runs `build` unless `is_built()` says it has been done, holding the lock of `path`
+/// (`lock_path(path)`) while it builds, so that two processes never build the same thing at
+/// once. A second caller that finds the lock held calls `on_wait`, blocks until the first
+/// releases it, checks `is_built()` again and, finding it built, returns without building.
+///
+/// # Errors
+/// If the lock cannot be taken, or `build`'s error.
+pub fn build_once(
+    path: &Path,
+    is_built: impl Fn() -> bool,
+    on_wait: impl FnOnce(),
+    build: impl FnOnce() -> Result<()>,
+) -> Result<()> {
+    if is_built() {
+        return Ok(());
+    }
+    let _lock = lock_exclusive(&lock_path(path), on_wait)?;
+    if is_built() {
+        return Ok(());
+    }
+    build()
+}

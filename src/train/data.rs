@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::data::generate::{DatasetInfo, generate};
-use crate::data::io::{lock_exclusive, lock_path};
+use crate::data::io::build_once;
 use crate::data::manifest::{MANIFEST_NAME, verify};
+use crate::data::spec::DatasetSpec;
 use crate::error::{Error, Result};
 use crate::train::config::TrainConfig;
 
@@ -54,31 +55,12 @@ pub fn prepare_data(
     let spec = profile.spec(config.data.dataset_seed, Some(config.data.stored_resolution))?;
     // Two `reproduce` processes may start at once: the second waits for the first's dataset
     // instead of building (and clearing) the same partial directory.
-    let _lock = if root.exists() {
-        None
-    } else {
-        Some(lock_exclusive(&lock_path(&root), || {
-            if progress {
-                eprintln!("waiting for another process that is generating {}", root.display());
-            }
-        })?)
+    let wait = || {
+        if progress {
+            eprintln!("waiting for another process that is generating {}", root.display());
+        }
     };
-    if !root.exists() {
-        let bar = if progress {
-            let bar = ProgressBar::new(spec.frame_count() as u64);
-            bar.set_style(
-                ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} frames, ETA {eta}")
-                    .expect("a valid template")
-                    .progress_chars("=> "),
-            );
-            bar.set_message(format!("generating {} data at {}", profile.name(), root.display()));
-            bar
-        } else {
-            ProgressBar::hidden()
-        };
-        generate(&spec, &root, &|| bar.inc(1))?;
-        bar.finish_and_clear();
-    }
+    build_once(&root, || root.exists(), wait, || generate_with_progress(&spec, &root, progress))?;
     let info_path = root.join("dataset.json");
     let bytes = crate::data::io::read(&info_path).map_err(|_| {
         Error::invalid(
@@ -107,4 +89,23 @@ pub fn prepare_data(
     }
     verify(&root)?;
     Ok(root)
+}
+
+/// Generates the synthetic dataset of `spec` at `root`, with a progress bar when `progress`.
+fn generate_with_progress(spec: &DatasetSpec, root: &Path, progress: bool) -> Result<()> {
+    let bar = if progress {
+        let bar = ProgressBar::new(spec.frame_count() as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} frames, ETA {eta}")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(format!("generating {} data at {}", spec.profile, root.display()));
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    generate(spec, root, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    Ok(())
 }

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use burn::module::Module;
 use burn::tensor::Device;
 
-use crate::data::io::{lock_exclusive, lock_path};
+use crate::data::io::build_once;
 use crate::error::{Error, Result};
 use crate::nn::pose::{PoseDecoder, PoseNet};
 use crate::train::checkpoint;
@@ -96,46 +96,42 @@ fn finished_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Re
     let checksums_path = dir.join("checksums.json");
     // A second process that needs the same warm-up waits for the first one's instead of
     // training into the same folder.
-    let _lock = if checksums_path.is_file() {
-        None
-    } else {
-        Some(lock_exclusive(&lock_path(dir), || {
+    let wait = || {
+        if options.progress {
+            eprintln!("waiting for another process that is training the warm-up {}", dir.display());
+        }
+    };
+    build_once(
+        dir,
+        || checksums_path.is_file(),
+        wait,
+        || {
             if options.progress {
                 eprintln!(
-                    "waiting for another process that is training the warm-up {}",
+                    "pose warm-up: row {} for {} steps from scratch, shared by every {} row of seed {} (runs once; {})",
+                    warmup.row,
+                    warmup.steps,
+                    warmup.profile.name(),
+                    warmup.seed,
                     dir.display()
                 );
             }
-        })?)
-    };
-    if !checksums_path.is_file() {
-        if options.progress {
-            eprintln!(
-                "pose warm-up: row {} for {} steps from scratch, shared by every {} row of seed {} (runs once; {})",
-                warmup.row,
-                warmup.steps,
-                warmup.profile.name(),
-                warmup.seed,
-                dir.display()
-            );
-        }
-        let warmup_options = RunOptions {
-            resume: true,
-            force: false,
-            stop_after: None,
-            checkpoints: Checkpoints::Periodic,
-            ..options.clone()
-        };
-        match run_row_in(warmup, &warmup_options, dir)? {
-            RunStatus::Finished { .. } => {}
-            RunStatus::Stopped { steps } => {
-                return Err(Error::invalid(
+            let warmup_options = RunOptions {
+                resume: true,
+                force: false,
+                stop_after: None,
+                checkpoints: Checkpoints::Periodic,
+                ..options.clone()
+            };
+            match run_row_in(warmup, &warmup_options, dir)? {
+                RunStatus::Finished { .. } => Ok(()),
+                RunStatus::Stopped { steps } => Err(Error::invalid(
                     dir.display().to_string(),
                     format!("the warm-up stopped after {steps} of {} steps", warmup.steps),
-                ));
+                )),
             }
-        }
-    }
+        },
+    )?;
     let config_path = dir.join("config.json");
     let written = crate::data::io::read(&config_path)?;
     if written != serde_json::to_vec_pretty(warmup).expect("config serialises") {
