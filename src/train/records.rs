@@ -140,7 +140,11 @@ impl std::fmt::Display for RecordChange {
                 record.display()
             ),
             RecordChange::Same(record) => {
-                write!(f, "recorded {} (unchanged but for its wall times)", record.display())
+                write!(
+                    f,
+                    "recorded {} (the same results as its record; only timing.json can differ)",
+                    record.display()
+                )
             }
             RecordChange::Stale(run) => write!(
                 f,
