@@ -3,6 +3,7 @@
 
 use monodepth_repro::train::cli::ReportArgs;
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, PoseInit};
+use monodepth_repro::train::records::RecordChange;
 use monodepth_repro::train::report::{begin_marker, end_marker, report};
 use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
@@ -111,7 +112,7 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     let again = report(&args).unwrap();
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first, "a second report changes nothing");
     assert!(
-        again.records.iter().any(|c| c.to_string().contains("unchanged")),
+        again.records.iter().any(|c| matches!(c, RecordChange::Same(_))),
         "{:?}",
         again.records
     );
