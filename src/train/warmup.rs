@@ -91,6 +91,35 @@ pub fn initial_model(config: &TrainConfig, options: &RunOptions, device: &Device
     Ok(model)
 }
 
+/// Trains (or resumes) the warm-up `warmup` in `dir` to its last step, with periodic
+/// checkpoints whatever the row's own options say.
+fn train_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Result<()> {
+    if options.progress {
+        eprintln!(
+            "pose warm-up: row {} for {} steps from scratch, shared by every {} row of seed {} (runs once; {})",
+            warmup.row,
+            warmup.steps,
+            warmup.profile.name(),
+            warmup.seed,
+            dir.display()
+        );
+    }
+    let warmup_options = RunOptions {
+        resume: true,
+        force: false,
+        stop_after: None,
+        checkpoints: Checkpoints::Periodic,
+        ..options.clone()
+    };
+    match run_row_in(warmup, &warmup_options, dir)? {
+        RunStatus::Finished { .. } => Ok(()),
+        RunStatus::Stopped { steps } => Err(Error::invalid(
+            dir.display().to_string(),
+            format!("the warm-up stopped after {steps} of {} steps", warmup.steps),
+        )),
+    }
+}
+
 /// The checksums of the finished warm-up in `dir`, training or resuming it first.
 fn finished_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Result<RunChecksums> {
     let checksums_path = dir.join("checksums.json");
@@ -101,37 +130,7 @@ fn finished_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Re
             eprintln!("waiting for another process that is training the warm-up {}", dir.display());
         }
     };
-    build_once(
-        dir,
-        || checksums_path.is_file(),
-        wait,
-        || {
-            if options.progress {
-                eprintln!(
-                    "pose warm-up: row {} for {} steps from scratch, shared by every {} row of seed {} (runs once; {})",
-                    warmup.row,
-                    warmup.steps,
-                    warmup.profile.name(),
-                    warmup.seed,
-                    dir.display()
-                );
-            }
-            let warmup_options = RunOptions {
-                resume: true,
-                force: false,
-                stop_after: None,
-                checkpoints: Checkpoints::Periodic,
-                ..options.clone()
-            };
-            match run_row_in(warmup, &warmup_options, dir)? {
-                RunStatus::Finished { .. } => Ok(()),
-                RunStatus::Stopped { steps } => Err(Error::invalid(
-                    dir.display().to_string(),
-                    format!("the warm-up stopped after {steps} of {} steps", warmup.steps),
-                )),
-            }
-        },
-    )?;
+    build_once(dir, || checksums_path.is_file(), wait, || train_warmup(dir, warmup, options))?;
     let config_path = dir.join("config.json");
     let written = crate::data::io::read(&config_path)?;
     if written != serde_json::to_vec_pretty(warmup).expect("config serialises") {
