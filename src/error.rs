@@ -14,14 +14,18 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// An I/O operation on `path` failed.
-    #[error("{}: {action}: {source}", path.display())]
+    ///
+    /// The OS error is part of this message and deliberately not a `source`: `{:#}` chains
+    /// (anyhow in the binary) would print it twice.
+    #[error("{}: {action}: {cause}", path.display())]
     Io {
-        /// The file or directory concerned.
+        /// The file or directory concerned: the path the user gave or its final name, never
+        /// the hidden temporary sibling it is written through.
         path: PathBuf,
         /// What was being done ("reading", "creating directory", ...).
         action: &'static str,
         /// The underlying error.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A file could not be parsed at all (syntax error, wrong top-level structure).
     #[error("{}: {message}", path.display())]
@@ -37,6 +41,13 @@ pub enum Error {
         /// Where: file, case id and field, as far as known.
         location: String,
         /// What was expected and what was found.
+        message: String,
+    },
+    /// Some rows of a `reproduce` invocation did not train (diverged, or kept as runs of
+    /// another configuration); the others ran.
+    #[error("reproduce: {message}")]
+    RunsFailed {
+        /// Which rows, and why.
         message: String,
     },
     /// A training run produced a non-finite loss term; the last good checkpoint is kept.
@@ -57,15 +68,58 @@ pub enum Error {
     },
 }
 
+/// Exit status of a check that ran and found a failure (a golden case, `verify`).
+pub const EXIT_CHECK_FAILED: u8 = 1;
+/// Exit status of bad input: an argument, a file or a path the user gave.
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit status of a run that failed while working: divergence, an I/O failure.
+pub const EXIT_RUN_FAILED: u8 = 3;
+
 impl Error {
+    /// The process exit status for this error: [`EXIT_BAD_INPUT`] for a file, value, path or
+    /// argument that is not acceptable (a missing path included), [`EXIT_RUN_FAILED`] for
+    /// other I/O failures, divergence and rows that did not train.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Parse { .. } | Error::Invalid { .. } => EXIT_BAD_INPUT,
+            // A path that does not exist is one the user gave (or a file a format requires).
+            Error::Io { cause, .. } if cause.kind() == std::io::ErrorKind::NotFound => {
+                EXIT_BAD_INPUT
+            }
+            Error::Io { .. } | Error::Diverged { .. } | Error::RunsFailed { .. } => EXIT_RUN_FAILED,
+        }
+    }
+
     /// An [`Error::Io`] for `path`.
     pub fn io(path: impl AsRef<Path>, action: &'static str, source: std::io::Error) -> Self {
-        Error::Io { path: path.as_ref().to_path_buf(), action, source }
+        Error::Io { path: path.as_ref().to_path_buf(), action, cause: source }
     }
 
     /// An [`Error::Parse`] for `path`.
     pub fn parse(path: impl AsRef<Path>, message: impl Into<String>) -> Self {
         Error::Parse { path: path.as_ref().to_path_buf(), message: message.into() }
+    }
+
+    /// The same error with every path under `from` named under `to` instead: a file written
+    /// through a hidden work folder is reported by the path the user will see.
+    pub fn with_path_prefix(self, from: &Path, to: &Path) -> Self {
+        let swap = |path: PathBuf| match path.strip_prefix(from) {
+            Ok(rest) => to.join(rest),
+            Err(_) => path,
+        };
+        let (from_text, to_text) = (from.display().to_string(), to.display().to_string());
+        match self {
+            Error::Io { path, action, cause } => Error::Io { path: swap(path), action, cause },
+            Error::Parse { path, message } => Error::Parse { path: swap(path), message },
+            Error::Invalid { location, message } => Error::Invalid {
+                location: match location.strip_prefix(&from_text) {
+                    Some(rest) => format!("{to_text}{rest}"),
+                    None => location,
+                },
+                message,
+            },
+            other => other,
+        }
     }
 
     /// An [`Error::Invalid`] at `location`.

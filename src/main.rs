@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use monodepth_repro::backend;
 use monodepth_repro::conformance::registry::{FAMILIES, check_family};
 use monodepth_repro::conformance::{check, table, verify, write};
+use monodepth_repro::error::EXIT_BAD_INPUT;
 
 /// Bit-deterministic reproduction harness for Kim & Kim (2021), "Revisiting Self-Supervised
 /// Monocular Depth Estimation".
@@ -114,6 +115,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Goldens { action: GoldensAction::Write { family, dir } } => {
+            let _lock =
+                monodepth_repro::data::io::lock_or_refuse(&dir, "writing golden files into")?;
             let device = backend::default_device();
             for family in families(&family)? {
                 match write::generate_family(family, &device)? {
@@ -158,7 +161,12 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(error) => {
             eprintln!("error: {error:#}");
-            ExitCode::from(2)
+            // The crate's errors say which kind of failure they are; anything else here is a
+            // bad argument (clap exits with 2 on its own).
+            let code = error
+                .downcast_ref::<monodepth_repro::error::Error>()
+                .map_or(EXIT_BAD_INPUT, monodepth_repro::error::Error::exit_code);
+            ExitCode::from(code)
         }
     }
 }

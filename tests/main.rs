@@ -9,6 +9,7 @@ mod determinism;
 mod eval;
 mod experiment;
 mod geometry;
+mod hostile;
 mod masks;
 mod metrics;
 mod nn;

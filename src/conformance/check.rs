@@ -19,11 +19,18 @@ pub fn family_files(dir: &Path, families: &[&str]) -> Result<Vec<(String, PathBu
             "expected a directory of golden files (<family>.json), found none",
         ));
     }
-    let files: Vec<(String, PathBuf)> = families
-        .iter()
-        .map(|family| (family.to_string(), dir.join(format!("{family}.json"))))
-        .filter(|(_, path)| path.is_file())
-        .collect();
+    let mut files = Vec::new();
+    for family in families {
+        let path = dir.join(format!("{family}.json"));
+        match std::fs::symlink_metadata(&path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+            Err(e) => return Err(Error::io(&path, "reading", e)),
+            // Anything under the name that is not a readable regular file is an error, not a
+            // missing family: a directory, a FIFO, a dangling link or a link loop.
+            Ok(_) => crate::data::io::require_regular_file(&path)?,
+        }
+        files.push((family.to_string(), path));
+    }
     if files.is_empty() {
         return Err(Error::invalid(
             dir.display().to_string(),

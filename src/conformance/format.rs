@@ -93,7 +93,7 @@ impl GoldenFile {
     /// Reads and validates a file. Every error names `path`, and where known the case id
     /// and the field.
     pub fn read(path: &Path) -> Result<GoldenFile> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
+        let text = crate::data::io::read_text(path)?;
         Self::parse(&text, path)
     }
 
@@ -244,7 +244,16 @@ fn parse_case(value: &serde_json::Value, file: &str, index: usize) -> Result<Cas
 }
 
 fn convert_tensor(raw: RawTensor, label: &str, field: &str) -> Result<HostTensor> {
-    let count: usize = raw.shape.iter().product();
+    let Some(count) = raw.shape.iter().try_fold(1usize, |n, &d| n.checked_mul(d)) else {
+        return Err(Error::invalid(
+            label,
+            format!(
+                "field `{field}`: shape {:?} has more elements than this machine can address; expected one whose element count equals the length of `data` ({})",
+                raw.shape,
+                raw.data.len()
+            ),
+        ));
+    };
     if count != raw.data.len() {
         return Err(Error::invalid(
             label,

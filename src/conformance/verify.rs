@@ -35,6 +35,30 @@ impl Filter {
         }
     }
 
+    /// Checks that `--function` names a known id and, with `--family`, one of that family.
+    fn check_function(&self) -> Result<()> {
+        let Some(function) = &self.function else { return Ok(()) };
+        let spec = registry::lookup(function, "--function")?;
+        match &self.family {
+            Some(family) if *family != spec.family => {
+                let ids: Vec<&str> = registry::all_functions()
+                    .iter()
+                    .filter(|f| f.family == family.as_str())
+                    .map(|f| f.id)
+                    .collect();
+                Err(Error::invalid(
+                    "--function",
+                    format!(
+                        "`{function}` belongs to family `{}`, so `--family {family}` selects nothing; the ids of `{family}` are: {}",
+                        spec.family,
+                        ids.join(", ")
+                    ),
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+
     fn keeps(&self, case: &Case) -> bool {
         self.function.as_ref().is_none_or(|f| *f == case.function)
     }
@@ -77,8 +101,9 @@ impl VerifyReport {
 /// a known family, a case with an unknown function id or with a function other than the
 /// reference's for its id.
 pub fn verify(candidate_dir: &Path, reference_dir: &Path, filter: &Filter) -> Result<VerifyReport> {
-    let candidates = read_candidates(candidate_dir)?;
     let families = filter.families()?;
+    filter.check_function()?;
+    let candidates = read_candidates(candidate_dir)?;
     let mut report = VerifyReport::default();
     for (family, path) in family_files(reference_dir, &families)? {
         let reference = GoldenFile::read(&path)?;
@@ -123,6 +148,12 @@ pub fn verify(candidate_dir: &Path, reference_dir: &Path, filter: &Filter) -> Re
                 .map(|c| CaseRef { function: c.function.clone(), id: c.id.clone() }),
         );
     }
+    if report.cases.is_empty() && report.missing.is_empty() && report.unknown.is_empty() {
+        return Err(Error::invalid(
+            reference_dir.display().to_string(),
+            "expected at least one reference case for the selected family and function, found none",
+        ));
+    }
     Ok(report)
 }
 
@@ -130,10 +161,14 @@ type CandidateFiles = BTreeMap<String, (PathBuf, BTreeMap<String, Case>)>;
 
 fn read_candidates(dir: &Path) -> Result<CandidateFiles> {
     let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, "reading directory", e))?;
-    let mut paths: Vec<PathBuf> = entries
-        .filter_map(|entry| entry.ok().map(|e| e.path()))
-        .filter(|path| path.extension().is_some_and(|ext| ext == "json") && path.is_file())
-        .collect();
+    let mut paths = Vec::new();
+    for entry in entries {
+        let path = entry.map_err(|e| Error::io(dir, "reading directory", e))?.path();
+        if path.extension().is_some_and(|ext| ext == "json") {
+            crate::data::io::require_regular_file(&path)?;
+            paths.push(path);
+        }
+    }
     paths.sort();
     if paths.is_empty() {
         return Err(Error::invalid(

@@ -8,7 +8,7 @@ use burn::tensor::Device;
 
 use super::format::{Case, GoldenFile};
 use super::registry::{FunctionSpec, all_functions};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// The `generated_by` string of files this crate writes.
 pub fn generator() -> String {
@@ -54,15 +54,6 @@ pub fn write_file(file: &GoldenFile, dir: &Path) -> Result<PathBuf> {
     Ok(path)
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so
-/// a reader never sees a half-written file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, "creating directory", e))?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, "writing", e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, "renaming the temporary file onto", e))
-}
+/// The crate's one atomic write ([`crate::data::io::write_atomic`]), re-exported where the
+/// golden files are written.
+pub use crate::data::io::write_atomic;

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::data::camera::{Intrinsics, exposure};
-use crate::data::io::{create_dir_all, write_atomic};
+use crate::data::io::{create_dir_all, lock_or_refuse, write_atomic};
 use crate::data::kitti_format::{
     encode_depth_png, encode_grey_png, encode_rgb_png, format_calib_number, quantise_depth,
     write_velodyne,
@@ -132,10 +132,27 @@ fn partial_dir(out: &Path) -> Result<PathBuf> {
 
 /// Generates the dataset of `spec` at `out`, calling `on_frame` after every rendered frame.
 ///
+/// Holds the lock of `out` ([`lock_or_refuse`]) throughout: a second generation into the
+/// same `--out` (or a `reproduce` generating it) is refused at once and touches nothing,
+/// so the partial dataset of the first cannot be removed or mixed under it.
+///
 /// # Errors
-/// If `out` exists and is not an empty directory, or any file cannot be written. On error
-/// `out` is not created.
+/// If another process is generating `out`, `out` exists and is not an empty directory, or
+/// any file cannot be written (named by its path under `out`). On error `out` is not created.
 pub fn generate(
+    spec: &DatasetSpec,
+    out: &Path,
+    on_frame: &(dyn Fn() + Sync),
+) -> Result<GenerateReport> {
+    let _lock = lock_or_refuse(out, "generating a dataset in")?;
+    generate_locked(spec, out, on_frame)
+}
+
+/// [`generate`] for a caller that holds the lock of `out` already (`data::io::build_once`).
+///
+/// # Errors
+/// As [`generate`].
+pub(crate) fn generate_locked(
     spec: &DatasetSpec,
     out: &Path,
     on_frame: &(dyn Fn() + Sync),
@@ -155,20 +172,22 @@ pub fn generate(
         }
     }
     let work = partial_dir(out)?;
+    // Under the lock, a partial directory is the leftover of a killed generation.
     if work.exists() {
-        std::fs::remove_dir_all(&work)
-            .map_err(|e| Error::io(&work, "removing a stale partial dataset", e))?;
+        std::fs::remove_dir_all(&work).map_err(|e| {
+            Error::io(&work, "removing the partial dataset of an interrupted generation", e)
+        })?;
     }
     create_dir_all(&work)?;
-    let result = generate_into(spec, &work, on_frame);
-    let (frames, split_sizes) = match result {
+    let result =
+        generate_into(spec, &work, on_frame).and_then(|sizes| Ok((sizes, manifest::write(&work)?)));
+    let ((frames, split_sizes), manifest) = match result {
         Ok(v) => v,
         Err(e) => {
             let _ = std::fs::remove_dir_all(&work);
-            return Err(e);
+            return Err(e.with_path_prefix(&work, out));
         }
     };
-    let manifest = manifest::write(&work)?;
     let manifest_sha256 = checksum_bytes(&manifest::to_bytes(&manifest));
     if out.exists() {
         std::fs::remove_dir(out)

@@ -1,16 +1,20 @@
 //! Atomic file writes and small readers shared by the dataset code.
 //!
 //! Every file is written to a hidden temporary name in its destination directory and then
-//! renamed, so a reader never sees a half-written file under the final name.
+//! renamed, so a reader never sees a half-written file under the final name; output folders
+//! that a second process must not write at the same time are guarded by lock files
+//! ([`lock_or_refuse`], [`build_once`]).
 
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
-/// The temporary sibling used while writing `path`: `.<name>.partial`.
+/// The temporary sibling used while writing `path`: `.<name>.<process id>.partial`. It is
+/// this process's own, so two processes writing the same file at once each rename a complete
+/// file into place (the last one wins) instead of truncating each other's temporary file.
 pub fn temporary_path(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial"))
+    path.with_file_name(format!(".{name}.{}.partial", std::process::id()))
 }
 
 /// Creates `dir` and its parents.
@@ -24,6 +28,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         create_dir_all(parent)?;
     }
+    if let Ok(metadata) = std::fs::symlink_metadata(path)
+        && metadata.is_dir()
+    {
+        return Err(Error::invalid(
+            path.display().to_string(),
+            "expected a file to write (or no entry), found a directory",
+        ));
+    }
     let tmp = temporary_path(path);
     if let Err(e) = std::fs::write(&tmp, bytes) {
         let _ = std::fs::remove_file(&tmp);
@@ -35,8 +47,46 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
-/// Reads a whole file.
+/// What kind of file system entry `metadata` describes, in words for messages.
+pub fn entry_kind(metadata: &std::fs::Metadata) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    let kind = metadata.file_type();
+    if kind.is_dir() {
+        "a directory"
+    } else if kind.is_fifo() {
+        "a FIFO"
+    } else if kind.is_socket() {
+        "a socket"
+    } else if kind.is_block_device() || kind.is_char_device() {
+        "a device"
+    } else if kind.is_symlink() {
+        "a symbolic link"
+    } else {
+        "a regular file"
+    }
+}
+
+/// Checks that `path` is a regular file (symbolic links followed), so that reading it can
+/// neither hang (a FIFO) nor be mistaken for a missing file (a directory, a link loop).
+///
+/// # Errors
+/// [`Error::Io`] when its metadata cannot be read (missing, a link loop), [`Error::Invalid`]
+/// when it is a directory, FIFO, socket or device.
+pub fn require_regular_file(path: &Path) -> Result<()> {
+    let metadata = std::fs::metadata(path).map_err(|e| Error::io(path, "reading", e))?;
+    if metadata.is_file() {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            path.display().to_string(),
+            format!("expected a regular file, found {}", entry_kind(&metadata)),
+        ))
+    }
+}
+
+/// Reads a whole regular file (see [`require_regular_file`]).
 pub fn read(path: &Path) -> Result<Vec<u8>> {
+    require_regular_file(path)?;
     std::fs::read(path).map_err(|e| Error::io(path, "reading", e))
 }
 
@@ -78,6 +128,39 @@ pub fn lock_exclusive(path: &Path, on_wait: impl FnOnce()) -> Result<std::fs::Fi
             Ok(file)
         }
         Err(std::fs::TryLockError::Error(e)) => Err(Error::io(path, "locking", e)),
+    }
+}
+
+/// Takes the exclusive lock that guards writing `target` (`lock_path(target)`) if no other
+/// process holds it, and holds it until the returned file is dropped. Used where a second
+/// writer must be refused rather than wait: two `data generate` to one `--out`, two trainers
+/// of one run, two reports into one results folder.
+///
+/// # Errors
+/// [`Error::Invalid`] naming `target` when another process holds the lock (`doing` says
+/// what it is doing, as in "generating a dataset in"); [`Error::Io`] if the lock file cannot
+/// be created or locked.
+pub fn lock_or_refuse(target: &Path, doing: &str) -> Result<std::fs::File> {
+    let path = lock_path(target);
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        create_dir_all(parent)?;
+    }
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| Error::io(&path, "opening lock file", e))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => Err(Error::invalid(
+            target.display().to_string(),
+            format!(
+                "another process is {doing} this path now (it holds {}); wait for it to end, or choose another path",
+                path.display()
+            ),
+        )),
+        Err(std::fs::TryLockError::Error(e)) => Err(Error::io(&path, "locking", e)),
     }
 }
 

@@ -174,7 +174,8 @@ impl CalibFile {
     /// The `count` numbers of `key`.
     ///
     /// # Errors
-    /// If the key is missing, is not numeric, or has a different number of values.
+    /// If the key is missing, is not numeric, has a different number of values, or holds a
+    /// NaN or an infinity (`str::parse` accepts them; the format has none).
     pub fn get(&self, key: &str, count: usize) -> Result<Vec<f64>> {
         let Some(entry) = self.entries.get(key) else {
             return Err(Error::parse(
@@ -183,7 +184,18 @@ impl CalibFile {
             ));
         };
         match &entry.values {
-            Some(v) if v.len() == count => Ok(v.clone()),
+            Some(v) if v.len() == count => match v.iter().position(|x| !x.is_finite()) {
+                None => Ok(v.clone()),
+                Some(k) => Err(Error::parse(
+                    &self.path,
+                    format!(
+                        "line {}: key `{key}`: expected {count} finite numbers, found {} as number {}",
+                        entry.line,
+                        v[k],
+                        k + 1
+                    ),
+                )),
+            },
             Some(v) => Err(Error::parse(
                 &self.path,
                 format!(

@@ -17,7 +17,11 @@ fn walk(root: &Path, dir: &Path, out: &mut Vec<String>) -> Result<()> {
         .collect::<Result<_>>()?;
     entries.sort();
     for path in entries {
-        if path.is_dir() {
+        // A real directory is walked; a symbolic link is not followed here (a link to a
+        // parent would never end): it is listed and its reading checks what it points to.
+        let is_dir =
+            std::fs::symlink_metadata(&path).map_err(|e| Error::io(&path, "reading", e))?.is_dir();
+        if is_dir {
             walk(root, &path, out)?;
         } else {
             let rel = path.strip_prefix(root).expect("walk stays under root");

@@ -12,7 +12,7 @@ use crate::data::kitti_format::{encode_grey_png, encode_rgb_png};
 use crate::data::render::{MAX_DEPTH_M, render_frame};
 use crate::data::scene::build_scene;
 use crate::data::spec::DatasetSpec;
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 const RAMP: [[f64; 3]; 5] = [
     [0.0, 0.0, 0.02],
@@ -46,17 +46,37 @@ pub fn colour_depth(depth: &[f64]) -> Vec<[u8; 3]> {
         .collect()
 }
 
-/// Renders frame `frame` of every drive (clamped to the drive's length), at most `count`
-/// drives, and writes `<drive>_<frame>_{rgb,depth,mask}.png` into `out`. Returns the files.
+/// Renders frame `frame` of the first `count` drives and writes
+/// `<drive>_<frame>_{rgb,depth,mask}.png` into `out`. Returns the files.
+///
+/// # Errors
+/// `count` of 0 or more than the dataset's drives, `frame` not below the length of every
+/// previewed drive (nothing is written then), or a file that cannot be written.
 pub fn write_previews(
     spec: &DatasetSpec,
     out: &Path,
     count: usize,
     frame: u32,
 ) -> Result<Vec<PathBuf>> {
+    let drives = spec.sequences.len();
+    if count == 0 || count > drives {
+        return Err(Error::invalid(
+            "--count",
+            format!("expected a number of drives from 1 to {drives}, found {count}"),
+        ));
+    }
+    let shortest = spec.sequences[..count].iter().map(|s| s.frames).min().unwrap_or(0);
+    if frame >= shortest {
+        return Err(Error::invalid(
+            "--frame",
+            format!(
+                "expected a frame index below {shortest} (the shortest of the {count} previewed drives has {shortest} frames), found {frame}"
+            ),
+        ));
+    }
     let mut written = Vec::new();
     for seq in spec.sequences.iter().take(count) {
-        let f = frame.min(seq.frames - 1);
+        let f = frame;
         let scene = build_scene(spec.seed, seq);
         let r = render_frame(&scene, f, spec.width, spec.height, exposure(spec.seed, seq, f));
         let stem = format!("drive_{:04}_{:010}", seq.index + 1, f);

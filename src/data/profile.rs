@@ -6,6 +6,13 @@ use crate::error::{Error, Result};
 /// The default dataset seed.
 pub const DEFAULT_SEED: u64 = 2021;
 
+/// The largest synthetic RGB width: ground truth is rendered at twice it, and a frame's
+/// buffers must fit in memory before anything is allocated (the paper's 640 is well inside).
+pub const MAX_WIDTH: u32 = 2048;
+
+/// The largest synthetic RGB height (see [`MAX_WIDTH`]).
+pub const MAX_HEIGHT: u32 = 1024;
+
 /// A named preset.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
@@ -59,14 +66,21 @@ impl Profile {
     /// default [`Profile::default_resolution`]).
     ///
     /// # Errors
-    /// If the resolution is not a positive multiple of 32 in both dimensions.
+    /// If the resolution is not a positive multiple of 32 in both dimensions, or exceeds
+    /// [`MAX_WIDTH`]x[`MAX_HEIGHT`].
     pub fn spec(self, seed: u64, resolution: Option<(u32, u32)>) -> Result<DatasetSpec> {
         let (width, height) = resolution.unwrap_or(self.default_resolution());
-        if width == 0 || height == 0 || width % 32 != 0 || height % 32 != 0 {
+        if width == 0
+            || height == 0
+            || width % 32 != 0
+            || height % 32 != 0
+            || width > MAX_WIDTH
+            || height > MAX_HEIGHT
+        {
             return Err(Error::invalid(
                 "--resolution",
                 format!(
-                    "expected width and height that are positive multiples of 32, found {width}x{height}"
+                    "expected width and height that are positive multiples of 32, at most {MAX_WIDTH}x{MAX_HEIGHT}, found {width}x{height}"
                 ),
             ));
         }

@@ -21,7 +21,8 @@ pub struct ReproduceArgs {
     /// Run size: smoke (seconds), mini (the reproduction), full (paper settings, real KITTI).
     #[arg(long, value_enum, default_value = "mini")]
     pub profile: TrainProfile,
-    /// Run seed (initialisation, data order, augmentation, tie noise).
+    /// Run seed (initialisation, data order, augmentation, tie noise); runs of another seed
+    /// than the default are in runs/<profile>-seed<N>/.
     #[arg(long, default_value_t = DEFAULT_RUN_SEED)]
     pub seed: u64,
     /// Data root (default: data/<preset>-<W>x<H>-seed<N>, generated when missing).
@@ -30,8 +31,9 @@ pub struct ReproduceArgs {
     /// Where runs/<profile>/<row>/ are written.
     #[arg(long, default_value = "runs")]
     pub runs: PathBuf,
-    /// Train this many steps instead of the profile's (results go to runs/<profile>-<N>steps/).
-    #[arg(long)]
+    /// Train this many steps (at least 1) instead of the profile's (results go to
+    /// runs/<profile>-<N>steps/).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
     /// Continue unfinished runs from their last checkpoint.
     #[arg(long)]
@@ -88,33 +90,35 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
         let ended = dir.join("checksums.json").exists() || dir.join(DIVERGED_FILE).exists();
         if ended && !args.force && !stored_config_is(&dir, &config)? {
             eprintln!(
-                "[{}/{}] {}: the run in {} was made with another configuration than this code resolves (an older version); retrain it with `reproduce {} --force`",
+                "[{}/{}] {}: the run in {} was made with another configuration than this code resolves (an older version); retrain it with `{}`",
                 i + 1,
                 rows.len(),
                 row.id,
                 dir.display(),
-                row.id
+                rerun_command(args, &row.id, "--force")
             );
             stale.push(row.id.clone());
             continue;
         }
         if dir.join("checksums.json").exists() && !args.force {
             eprintln!(
-                "[{}/{}] {}: finished run kept in {} (use --force to train again)",
+                "[{}/{}] {}: finished run kept in {} (to train it again: `{}`)",
                 i + 1,
                 rows.len(),
                 row.id,
-                dir.display()
+                dir.display(),
+                rerun_command(args, &row.id, "--force")
             );
             continue;
         }
         if dir.join(DIVERGED_FILE).exists() && !args.force {
             eprintln!(
-                "[{}/{}] {}: diverged in an earlier run (see {}; the run is deterministic, so it would again); use --force to train it again",
+                "[{}/{}] {}: diverged in an earlier run (see {}; the run is deterministic, so it would again); to train it again: `{}`",
                 i + 1,
                 rows.len(),
                 row.id,
-                dir.join(DIVERGED_FILE).display()
+                dir.join(DIVERGED_FILE).display(),
+                rerun_command(args, &row.id, "--force")
             );
             diverged.push(row.id.clone());
             continue;
@@ -191,7 +195,42 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
             stale.join(", ")
         ));
     }
-    if failures.is_empty() { Ok(()) } else { Err(Error::invalid("reproduce", failures.join("; "))) }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::RunsFailed { message: failures.join("; ") })
+    }
+}
+
+/// The `reproduce` command line that trains `row` as `args` does, with `flag` added: every
+/// option that decides the run's folder or data is repeated, so the command works as printed
+/// and touches only that row's run.
+pub fn rerun_command(args: &ReproduceArgs, row: &str, flag: &str) -> String {
+    let mut command =
+        format!("monodepth-repro reproduce {} --profile {}", shell_word(row), args.profile.name());
+    if args.seed != DEFAULT_RUN_SEED {
+        command += &format!(" --seed {}", args.seed);
+    }
+    if let Some(steps) = args.steps {
+        command += &format!(" --steps {steps}");
+    }
+    if let Some(data) = &args.data {
+        command += &format!(" --data {}", shell_word(&data.display().to_string()));
+    }
+    if args.runs != std::path::Path::new("runs") {
+        command += &format!(" --runs {}", shell_word(&args.runs.display().to_string()));
+    }
+    command + " " + flag
+}
+
+/// `word` quoted for a POSIX shell when it holds anything but safe characters.
+fn shell_word(word: &str) -> String {
+    let safe = |c: char| c.is_ascii_alphanumeric() || "-_./=:@+,".contains(c);
+    if !word.is_empty() && word.chars().all(safe) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
 }
 
 /// Arguments of `report`.
@@ -200,19 +239,29 @@ pub struct ReportArgs {
     /// Which runs to report.
     #[arg(long, value_enum, default_value = "mini")]
     pub profile: TrainProfile,
-    /// Where the runs are (their small files are recorded into `--results` first).
-    #[arg(long, default_value = "runs")]
-    pub runs: PathBuf,
+    /// Where the runs are (their small files are recorded into `--results` first); default
+    /// `runs` when it exists, else the report is made from the records alone. A folder
+    /// given here must exist.
+    #[arg(long)]
+    pub runs: Option<PathBuf>,
     /// Where the committed records of the runs are kept and read from.
     #[arg(long, default_value = "results")]
     pub results: PathBuf,
     /// Report the runs made with `reproduce --steps N` (runs/<profile>-<N>steps/).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
+    /// Report the runs of this seed (another seed than the default's are in
+    /// runs/<profile>-seed<N>/).
+    #[arg(long, default_value_t = DEFAULT_RUN_SEED)]
+    pub seed: u64,
     /// The markdown file whose results section is replaced.
     #[arg(long, default_value = "REPRODUCING.md")]
     pub out: PathBuf,
     /// Where the scale-ratio plot is written.
     #[arg(long, default_value = "docs")]
     pub figures: PathBuf,
+    /// Write `--out` and the plot even when they hold something `report` did not write (a
+    /// file without a results section is given one; a file that is not text is replaced).
+    #[arg(long)]
+    pub force: bool,
 }

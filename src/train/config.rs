@@ -216,6 +216,22 @@ pub struct TrainConfig {
     pub loss: LossConfig,
 }
 
+/// The folder of a group of runs under `runs/` and `results/`: the profile's name, with
+/// `-<N>steps` when the number of steps is not the profile's and `-seed<N>` when the seed is
+/// not [`DEFAULT_RUN_SEED`], so that runs of other steps or seeds never share a folder (or
+/// replace each other) with the profile's (`mini`, `mini-500steps`, `mini-seed7`,
+/// `mini-500steps-seed7`).
+pub fn group_name(profile: TrainProfile, steps: Option<u64>, seed: u64) -> String {
+    let mut name = profile.name().to_string();
+    if let Some(steps) = steps {
+        name += &format!("-{steps}steps");
+    }
+    if seed != DEFAULT_RUN_SEED {
+        name += &format!("-seed{seed}");
+    }
+    name
+}
+
 impl TrainConfig {
     /// Resolves `row` under `profile` with run seed `seed`.
     ///
@@ -365,18 +381,14 @@ impl TrainConfig {
         self
     }
 
-    /// The folder under `runs/` of this run: the profile's name, or `<profile>-<N>steps` when
-    /// the number of steps was overridden (so such runs never mix with the profile's).
+    /// The folder under `runs/` (and `results/`) of this run: see [`group_name`].
     pub fn run_group(&self) -> String {
         let standard = TrainConfig::resolve_steps(self.profile);
-        if self.steps == standard {
-            self.profile.name().to_string()
-        } else {
-            format!("{}-{}steps", self.profile.name(), self.steps)
-        }
+        group_name(self.profile, Some(self.steps).filter(|&s| s != standard), self.seed)
     }
 
-    fn resolve_steps(profile: TrainProfile) -> u64 {
+    /// The number of steps of `profile` (smoke 2, mini [`MINI_STEPS`], full 20 epochs).
+    pub fn resolve_steps(profile: TrainProfile) -> u64 {
         match profile {
             TrainProfile::Smoke => 2,
             TrainProfile::Mini => MINI_STEPS,

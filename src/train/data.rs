@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::data::generate::{DatasetInfo, generate};
+use crate::data::generate::{DatasetInfo, generate_locked};
 use crate::data::io::build_once;
 use crate::data::manifest::{MANIFEST_NAME, verify};
 use crate::data::spec::DatasetSpec;
@@ -91,7 +91,8 @@ pub fn prepare_data(
     Ok(root)
 }
 
-/// Generates the synthetic dataset of `spec` at `root`, with a progress bar when `progress`.
+/// Generates the synthetic dataset of `spec` at `root`, with a progress bar when `progress`
+/// (the caller holds the lock of `root`).
 fn generate_with_progress(spec: &DatasetSpec, root: &Path, progress: bool) -> Result<()> {
     let bar = if progress {
         let bar = ProgressBar::new(spec.frame_count() as u64);
@@ -105,7 +106,7 @@ fn generate_with_progress(spec: &DatasetSpec, root: &Path, progress: bool) -> Re
     } else {
         ProgressBar::hidden()
     };
-    generate(spec, root, &|| bar.inc(1))?;
+    generate_locked(spec, root, &|| bar.inc(1))?;
     bar.finish_and_clear();
     Ok(())
 }

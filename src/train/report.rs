@@ -16,6 +16,7 @@ use crate::data::kitti_format::encode_rgb_png;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::cli::ReportArgs;
+use crate::train::config::group_name;
 use crate::train::evaluate::RunMetrics;
 use crate::train::records::{RecordChange, record_runs, sorted_subdirs};
 use crate::train::rows::all_rows;
@@ -77,7 +78,11 @@ pub fn collect(results: &Path, group: &str) -> Result<Vec<RowResult>> {
                 let timing_path = dir.join("timing.json");
                 let timing =
                     if timing_path.is_file() { Some(read_json(&timing_path)?) } else { None };
-                Some((read_json(&dir.join("metrics.json"))?, read_json(&checksums_path)?, timing))
+                Some((
+                    read_json(&dir.join("metrics.json"))?,
+                    RunChecksums::read(&checksums_path)?,
+                    timing,
+                ))
             } else {
                 None
             };
@@ -115,7 +120,7 @@ pub fn collect_warmups(results: &Path, profile: &str) -> Result<Vec<WarmupResult
             Ok(WarmupResult {
                 name: dir.file_name().expect("a folder").to_string_lossy().into_owned(),
                 metrics: read_json(&dir.join("metrics.json"))?,
-                checksums: read_json(&dir.join("checksums.json"))?,
+                checksums: RunChecksums::read(&dir.join("checksums.json"))?,
             })
         })
         .collect()
@@ -308,13 +313,28 @@ pub struct ReportOutcome {
 /// # Errors
 /// Unreadable run files, an unwritable record or output.
 pub fn report(args: &ReportArgs) -> Result<ReportOutcome> {
-    let group = match args.steps {
-        Some(steps) => format!("{}-{steps}steps", args.profile.name()),
-        None => args.profile.name().to_string(),
+    let standard = crate::train::config::TrainConfig::resolve_steps(args.profile);
+    let group = group_name(args.profile, args.steps.filter(|&s| s != standard), args.seed);
+    let runs = match &args.runs {
+        Some(runs) if !runs.is_dir() => {
+            return Err(Error::invalid(
+                runs.display().to_string(),
+                "--runs: expected a directory of runs made by `reproduce`, found none (leave --runs out to report from the records in --results alone)",
+            ));
+        }
+        Some(runs) => Some(runs.clone()),
+        None => Some(PathBuf::from("runs")).filter(|runs| runs.is_dir()),
     };
-    let records = record_runs(&args.runs, &args.results, &group)?;
-    let results = collect(&args.results, &group)?;
+    let text = existing_report(&args.out, args.force)?;
     let plot_path = args.figures.join(format!("scale_ratios_{group}.png"));
+    check_plot_path(&plot_path, args.force)?;
+    // Two reports into one results folder at once would interleave their records.
+    let _lock = crate::data::io::lock_or_refuse(&args.results, "recording runs into")?;
+    let records = match &runs {
+        Some(runs) => record_runs(runs, &args.results, &group)?,
+        None => Vec::new(),
+    };
+    let results = collect(&args.results, &group)?;
     let plot = match scale_ratio_plot(&results)? {
         Some(png) => {
             write_atomic(&plot_path, &png)?;
@@ -324,11 +344,48 @@ pub fn report(args: &ReportArgs) -> Result<ReportOutcome> {
     };
     let warmups = collect_warmups(&args.results, args.profile.name())?;
     let section = render(&results, &warmups, &group, plot.as_deref());
-    let text = if args.out.exists() {
-        String::from_utf8_lossy(&crate::data::io::read(&args.out)?).into_owned()
-    } else {
-        String::new()
-    };
     write_atomic(&args.out, splice(&text, &group, &section).as_bytes())?;
     Ok(ReportOutcome { out: args.out.clone(), records })
+}
+
+/// The text of the markdown file `out` that `report` splices its section into: empty for a
+/// new path. A file that holds no results section (so `report` did not write it), or is not
+/// UTF-8 text, is refused unless `force`.
+fn existing_report(out: &Path, force: bool) -> Result<String> {
+    if std::fs::symlink_metadata(out).is_err() {
+        return Ok(String::new());
+    }
+    let bytes = crate::data::io::read(out)?;
+    let refuse = |found: &str| {
+        Err(Error::invalid(
+            out.display().to_string(),
+            format!(
+                "--out: expected a markdown file with a results section written by `report` (or a new path), found {found}; use --force to write it anyway"
+            ),
+        ))
+    };
+    match String::from_utf8(bytes) {
+        Ok(text) if text.contains("<!-- results:begin ") || text.trim().is_empty() || force => {
+            Ok(text)
+        }
+        Ok(_) => refuse("a text file without one"),
+        Err(_) if force => Ok(String::new()),
+        Err(_) => refuse("a file that is not UTF-8 text"),
+    }
+}
+
+/// Refuses to overwrite a plot path that holds something other than a PNG, unless `force`.
+fn check_plot_path(path: &Path, force: bool) -> Result<()> {
+    if force || std::fs::symlink_metadata(path).is_err() {
+        return Ok(());
+    }
+    let bytes = crate::data::io::read(path)?;
+    if bytes.starts_with(b"\x89PNG\r\n\x1a\n") {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            path.display().to_string(),
+            "--figures: expected a PNG written by `report` (or no file) at the plot's path, found another file; use --force to replace it",
+        ))
+    }
 }

@@ -77,6 +77,35 @@ pub struct RunChecksums {
     pub cpu: String,
 }
 
+impl RunChecksums {
+    /// Reads `path` and checks that each sha256 is 64 lower-case hex digits (a hand-edited or
+    /// truncated record is refused with its file and field, not sliced into a panic).
+    ///
+    /// # Errors
+    /// An unreadable or unparseable file, or a value that is not a sha256.
+    pub fn read(path: &Path) -> Result<RunChecksums> {
+        let bytes = crate::data::io::read(path)?;
+        let checksums: RunChecksums =
+            serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))?;
+        for (field, value) in [
+            ("weights", &checksums.weights),
+            ("predictions", &checksums.predictions),
+            ("metrics", &checksums.metrics),
+        ] {
+            let hex = value.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b));
+            if value.len() != 64 || !hex {
+                return Err(Error::invalid(
+                    path.display().to_string(),
+                    format!(
+                        "field `{field}`: expected a sha256 of 64 lower-case hex digits, found {value:?}"
+                    ),
+                ));
+            }
+        }
+        Ok(checksums)
+    }
+}
+
 /// Wall times of a run, seconds (not deterministic; kept out of the checksums).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
@@ -138,16 +167,24 @@ pub fn run_dir(runs_dir: &Path, config: &TrainConfig) -> PathBuf {
 /// manifest, a resumed checkpoint of other settings, a non-finite loss ([`Error::Diverged`]),
 /// or any I/O failure.
 pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> {
-    run_row_in(config, options, &run_dir(&options.runs_dir, config))
+    let dir = run_dir(&options.runs_dir, config);
+    // A second trainer of the same run is refused before it reads or writes anything.
+    let _lock = crate::data::io::lock_or_refuse(&dir, "training a run in")?;
+    run_row_in(config, options, &dir)
 }
 
-/// [`run_row`] into the run directory `dir` (the warm-up's is not a row's).
+/// [`run_row`] into the run directory `dir` (the warm-up's is not a row's). The caller
+/// holds the lock of `dir` (as `run_row` and the warm-up's `build_once` do) or is alone.
+///
+/// Nothing is written into `dir` until the data, the test set and the initial networks
+/// are ready: a run refused for bad data (or anything else before training) leaves no
+/// folder behind, and a `--force` run refused that way keeps the run it would replace.
 ///
 /// # Errors
 /// As [`run_row`].
 pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Result<RunStatus> {
     let dir = dir.to_path_buf();
-    prepare_run_dir(&dir, config, options)?;
+    check_run_dir(&dir, config, options)?;
     let root = prepare_data(config, options.data_dir.as_deref(), options.progress)?;
     let (width, height) = config.resolution;
     let train = KittiDataset::open(
@@ -170,14 +207,16 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
 
     let device = autodiff_device();
     let optim = adam(config);
+    let resuming = options.resume && !options.force;
     let (mut model, mut optim, mut state) = match checkpoint::latest(&dir) {
-        Some(ckpt) if options.resume => checkpoint::load(&ckpt, config, optim, &device)?,
+        Some(ckpt) if resuming => checkpoint::load(&ckpt, config, optim, &device)?,
         _ => (
             initial_model(config, options, &device)?,
             optim,
             RunState { next_step: 0, losses: Vec::new() },
         ),
     };
+    start_run_dir(&dir, config, options)?;
     let names = LossTerms::names(config);
     let bar = progress_bar(config, state.next_step, options.progress);
     let started = Instant::now();
@@ -267,8 +306,6 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
     Ok(RunStatus::Finished { dir, checksums, metrics: Box::new(metrics), timing })
 }
 
-/// Refuses to overwrite a run, checks a resumed run's configuration (and drops its earlier
-/// outcome), writes `config.json`.
 /// Whether `dir/config.json` holds exactly `config`: `false` for a run of another seed,
 /// profile or code version (a configuration this code no longer resolves).
 ///
@@ -313,35 +350,46 @@ pub fn run_is_current(dir: &Path) -> Result<bool> {
     stored_config_is(dir, &config)
 }
 
-fn prepare_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Result<()> {
-    let config_path = dir.join("config.json");
-    let config_json = serde_json::to_vec_pretty(config).expect("config serialises");
+/// Refuses to overwrite a run (without `--force`) and checks that a resumed run's
+/// configuration is this one; writes nothing.
+fn check_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Result<()> {
+    if options.force || !dir.exists() {
+        return Ok(());
+    }
+    if options.resume {
+        if dir.join("config.json").is_file() && !stored_config_is(dir, config)? {
+            return Err(Error::invalid(
+                dir.join("config.json").display().to_string(),
+                "expected the configuration of the run being resumed, found a different one (other profile, steps or code version); use --force to start over",
+            ));
+        }
+        return Ok(());
+    }
+    let finished = dir.join("checksums.json").exists();
+    Err(Error::invalid(
+        dir.display().to_string(),
+        if finished {
+            "a finished run exists here; use --force to train it again"
+        } else {
+            "an unfinished run exists here; use --resume to continue it or --force to start over"
+        },
+    ))
+}
+
+/// Makes `dir` the run's folder once training is about to start: replaces it (`--force`),
+/// drops a resumed run's earlier outcome, writes `config.json`.
+fn start_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Result<()> {
     if dir.exists() {
         if options.force {
             std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, "removing", e))?;
-        } else if options.resume {
-            if !stored_config_is(dir, config)? {
-                return Err(Error::invalid(
-                    config_path.display().to_string(),
-                    "expected the configuration of the run being resumed, found a different one (other seed, profile or code version); use --force to start over",
-                ));
-            }
+        } else {
             // The resumed run writes its own outcome: new checksums, or a new divergence.
             std::fs::remove_file(dir.join("checksums.json")).ok();
             std::fs::remove_file(dir.join(DIVERGED_FILE)).ok();
-        } else {
-            let finished = dir.join("checksums.json").exists();
-            return Err(Error::invalid(
-                dir.display().to_string(),
-                if finished {
-                    "a finished run exists here; use --force to train it again"
-                } else {
-                    "an unfinished run exists here; use --resume to continue it or --force to start over"
-                },
-            ));
         }
     }
-    write_atomic(&config_path, &config_json)
+    let config_json = serde_json::to_vec_pretty(config).expect("config serialises");
+    write_atomic(&dir.join("config.json"), &config_json)
 }
 
 /// Host values of every term; the first non-finite one stops the run.

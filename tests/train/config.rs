@@ -89,9 +89,13 @@ fn an_unknown_row_id_lists_the_valid_ids() {
 #[test]
 fn a_steps_override_keeps_the_motion_schedule_shares_and_its_own_run_folder() {
     let m3 = TrainConfig::resolve(&super::row("M3"), TrainProfile::Mini, 1).unwrap();
-    assert_eq!(m3.run_group(), "mini");
+    // Seed 1 is not the default seed: its runs have their own folders too.
+    assert_eq!(m3.run_group(), "mini-seed1");
     let long = m3.with_steps(500);
-    assert_eq!(long.run_group(), "mini-500steps");
+    assert_eq!(long.run_group(), "mini-500steps-seed1");
+    let default_seed = TrainConfig::resolve(&super::row("M3"), TrainProfile::Mini, 2021).unwrap();
+    assert_eq!(default_seed.run_group(), "mini");
+    assert_eq!(default_seed.with_steps(500).run_group(), "mini-500steps");
     let motion = long.loss.motion.unwrap();
     assert_eq!((motion.start_step, motion.full_step), (250, 375));
 }

@@ -51,11 +51,13 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     }
     let args = ReportArgs {
         profile: TrainProfile::Smoke,
-        runs: runs.path().to_path_buf(),
+        runs: Some(runs.path().to_path_buf()),
         results: results.path().to_path_buf(),
         out: out.clone(),
         figures: runs.path().join("docs"),
         steps: None,
+        seed: monodepth_repro::train::config::DEFAULT_RUN_SEED,
+        force: false,
     };
     let outcome = report(&args).unwrap();
     let record = |id: &str| results.path().join("smoke").join(id);
@@ -119,7 +121,7 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
 
     // The records alone make the report: a fresh clone has no runs/.
     let no_runs = tempfile::tempdir().unwrap();
-    let from_records = ReportArgs { runs: no_runs.path().to_path_buf(), ..args.clone() };
+    let from_records = ReportArgs { runs: Some(no_runs.path().to_path_buf()), ..args.clone() };
     assert!(report(&from_records).unwrap().records.is_empty());
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first, "the records give the same section");
 

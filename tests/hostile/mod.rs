@@ -1,0 +1,35 @@
+//! A hostile user's inputs (issue 19): concurrent writers, refused runs, filters that select
+//! nothing, outputs that are not ours, panics on parseable input, exit codes; and
+//! fuzz-style property tests of every parser.
+
+mod cli;
+mod concurrency;
+mod parsers;
+mod refusals;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Runs the binary with `args` in `dir`.
+pub fn run_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_monodepth-repro"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+/// Its stdout and stderr.
+pub fn text(output: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    )
+}
+
+/// Asserts the exit code, printing the output when it differs.
+#[track_caller]
+pub fn assert_exit(output: &Output, code: i32) {
+    assert_eq!(output.status.code(), Some(code), "{}", text(output));
+}

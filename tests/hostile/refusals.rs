@@ -1,0 +1,130 @@
+//! A refused run leaves nothing behind; runs of another seed have their own folder; the
+//! commands that messages suggest work as printed.
+
+use monodepth_repro::train::cli::{ReproduceArgs, rerun_command};
+use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::train::run::{Checkpoints, run_dir};
+use monodepth_repro::train::{RunOptions, TrainConfig, TrainProfile, run_row};
+
+use super::{assert_exit, run_in, text};
+
+fn r0(seed: u64) -> TrainConfig {
+    TrainConfig::resolve(&crate::train::row("R0"), TrainProfile::Smoke, seed).unwrap()
+}
+
+#[test]
+fn a_run_refused_for_bad_data_leaves_no_run_folder_and_the_next_good_run_starts() {
+    let runs = tempfile::tempdir().unwrap();
+    let empty = tempfile::tempdir().unwrap();
+    let bad = RunOptions {
+        data_dir: Some(empty.path().to_path_buf()),
+        ..crate::train::options(runs.path(), Checkpoints::Off)
+    };
+    let error = run_row(&r0(DEFAULT_RUN_SEED), &bad).unwrap_err().to_string();
+    assert!(error.contains("dataset.json"), "{error}");
+    let dir = run_dir(runs.path(), &r0(DEFAULT_RUN_SEED));
+    assert!(!dir.exists(), "the refused run left {}", dir.display());
+    // Without --resume or --force, a run with good data now starts.
+    crate::train::finished(
+        &r0(DEFAULT_RUN_SEED),
+        &crate::train::options(runs.path(), Checkpoints::Off),
+    );
+}
+
+#[test]
+fn a_forced_run_refused_for_bad_data_keeps_the_run_it_would_replace() {
+    let runs = tempfile::tempdir().unwrap();
+    let good = crate::train::options(runs.path(), Checkpoints::Off);
+    let first = crate::train::finished(&r0(DEFAULT_RUN_SEED), &good);
+    let empty = tempfile::tempdir().unwrap();
+    let bad = RunOptions { data_dir: Some(empty.path().to_path_buf()), force: true, ..good };
+    assert!(run_row(&r0(DEFAULT_RUN_SEED), &bad).is_err());
+    let dir = run_dir(runs.path(), &r0(DEFAULT_RUN_SEED));
+    let kept: monodepth_repro::train::RunChecksums =
+        serde_json::from_slice(&std::fs::read(dir.join("checksums.json")).unwrap()).unwrap();
+    assert_eq!(kept, first);
+}
+
+#[test]
+fn runs_of_another_seed_live_in_their_own_folder() {
+    let runs = std::path::Path::new("runs");
+    assert_eq!(run_dir(runs, &r0(DEFAULT_RUN_SEED)), runs.join("smoke/R0"));
+    assert_eq!(run_dir(runs, &r0(7)), runs.join("smoke-seed7/R0"));
+    assert_eq!(run_dir(runs, &r0(7).with_steps(5)), runs.join("smoke-5steps-seed7/R0"));
+}
+
+#[test]
+fn a_seed_7_run_beside_a_seed_2021_run_trains_and_keeps_both() {
+    let runs = tempfile::tempdir().unwrap();
+    let data = crate::train::smoke_root();
+    let args = |seed: &str| {
+        run_in(
+            runs.path(),
+            &[
+                "reproduce",
+                "R0",
+                "--profile",
+                "smoke",
+                "--seed",
+                seed,
+                "--runs",
+                ".",
+                "--data",
+                data.to_str().unwrap(),
+            ],
+        )
+    };
+    assert_exit(&args("2021"), 0);
+    let seven = args("7");
+    assert_exit(&seven, 0);
+    assert!(!text(&seven).contains("older version"), "{}", text(&seven));
+    assert!(runs.path().join("smoke/R0/checksums.json").is_file());
+    assert!(runs.path().join("smoke-seed7/R0/checksums.json").is_file());
+}
+
+#[test]
+fn the_suggested_force_command_repeats_every_option_that_decides_the_run() {
+    let args = ReproduceArgs {
+        rows: vec!["R0".into()],
+        table: None,
+        profile: TrainProfile::Smoke,
+        seed: 7,
+        data: Some("my data".into()),
+        runs: "elsewhere".into(),
+        steps: Some(3),
+        resume: false,
+        force: false,
+    };
+    assert_eq!(
+        rerun_command(&args, "R0", "--force"),
+        "monodepth-repro reproduce R0 --profile smoke --seed 7 --steps 3 --data 'my data' --runs elsewhere --force"
+    );
+}
+
+#[test]
+fn a_printed_force_command_runs_as_printed() {
+    let runs = tempfile::tempdir().unwrap();
+    let data = crate::train::smoke_root();
+    let base = [
+        "reproduce",
+        "R0",
+        "--profile",
+        "smoke",
+        "--seed",
+        "7",
+        "--runs",
+        ".",
+        "--data",
+        data.to_str().unwrap(),
+    ];
+    assert_exit(&run_in(runs.path(), &base), 0);
+    let again = text(&run_in(runs.path(), &base));
+    let command = again
+        .split('`')
+        .find(|part| part.starts_with("monodepth-repro reproduce"))
+        .unwrap_or_else(|| panic!("no suggested command in {again}"))
+        .to_string();
+    let words: Vec<&str> = command.split_whitespace().skip(1).collect();
+    assert!(words.contains(&"--seed") && words.contains(&"--force"), "{command}");
+    assert_exit(&run_in(runs.path(), &words), 0);
+}
