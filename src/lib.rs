@@ -24,6 +24,7 @@ pub mod experiment;
 pub mod host;
 pub mod nn;
 pub mod ops;
+pub mod plots;
 pub mod train;
 
 pub use error::{Error, Result};

@@ -107,6 +107,9 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             for change in &outcome.records {
                 println!("{change}");
             }
+            for figure in &outcome.figures {
+                println!("wrote {}", figure.path);
+            }
             println!("wrote the results section of {}", outcome.out.display());
             Ok(ExitCode::SUCCESS)
         }

@@ -111,6 +111,31 @@ impl Verdict {
     }
 }
 
+/// Per comparison of [`COMPARISONS`]: its label (`change: base → with`), the paper's change
+/// of abs_rel and ours (`None` when a row has no finished run or predicts constant depth).
+///
+/// # Panics
+/// As [`render`].
+pub fn differences(results: &[RowResult]) -> Vec<crate::plots::ablations::Difference> {
+    let find = |id: &str| {
+        results
+            .iter()
+            .find(|r| r.row.id == id)
+            .unwrap_or_else(|| panic!("comparison row {id} is one of the 43"))
+    };
+    let ours = |r: &RowResult| r.run.as_ref().map(|(m, _, _)| f64::from(m.metrics.abs_rel));
+    COMPARISONS
+        .iter()
+        .map(|c| {
+            let (base, with) = (find(c.base), find(c.with));
+            let paper = with.row.paper.abs_rel - base.row.paper.abs_rel;
+            let constant = base.constant_depth() || with.constant_depth();
+            let delta = ours(base).zip(ours(with)).map(|(b, w)| w - b).filter(|_| !constant);
+            (format!("{}: {} → {}", c.change, c.base, c.with), paper, delta)
+        })
+        .collect()
+}
+
 /// The markdown table of [`COMPARISONS`] over `results`, with a count of the verdicts;
 /// empty when no comparison has both rows finished.
 ///

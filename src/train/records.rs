@@ -154,3 +154,31 @@ impl std::fmt::Display for RecordChange {
         }
     }
 }
+
+/// `(step, total)` of every line of a run's `loss.csv` (`step,learning_rate,total,...`).
+///
+/// # Errors
+/// An unreadable file, or a line whose step or total does not parse (named with its line).
+pub fn loss_totals(path: &Path) -> Result<Vec<(u64, f64)>> {
+    let text = crate::data::io::read_text(path)?;
+    text.lines()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, line)| !line.trim().is_empty())
+        .map(|(i, line)| {
+            let mut fields = line.split(',');
+            let step = fields.next().and_then(|f| f.parse::<u64>().ok());
+            let total = fields.nth(1).and_then(|f| f.parse::<f64>().ok());
+            match (step, total) {
+                (Some(step), Some(total)) => Ok((step, total)),
+                _ => Err(Error::parse(
+                    path,
+                    format!(
+                        "line {}: expected `step,learning_rate,total,...`, found {line:?}",
+                        i + 1
+                    ),
+                )),
+            }
+        })
+        .collect()
+}

@@ -4,15 +4,13 @@
 //! It first records the runs in `runs/` into `results/` ([`crate::train::records`]) and
 //! then reads `results/` only, so the tables need no weights and survive a fresh clone.
 //!
-//! The plot is drawn with the `image` crate (no font is available offline to label axes, so
-//! plotters was not used): one column per row in table order, a dot at the median scale
-//! ratio and a bar of +- one std of ratio / median around it; grey lines at a round spacing
-//! of the ratio (1, 2 or 5 times a power of ten, at most about ten lines). The markdown table next to it gives each column's row id and numbers.
+//! The figures ([`crate::plots`]: Fig. 4's scale ratios, the loss curves of each table, the
+//! ablations paper vs ours) are drawn from the same records into `--figures` and linked
+//! from the section.
 
 use std::path::{Path, PathBuf};
 
 use crate::conformance::write::write_atomic;
-use crate::data::kitti_format::encode_rgb_png;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::cli::ReportArgs;
@@ -131,7 +129,7 @@ pub fn render(
     results: &[RowResult],
     warmups: &[WarmupResult],
     group: &str,
-    plot: Option<&str>,
+    figures: &[Figure],
 ) -> String {
     let mut out = format!("{}\n\n", begin_marker(group));
     let finished = results.iter().filter(|r| r.run.is_some()).count();
@@ -218,72 +216,11 @@ pub fn render(
             ));
         }
     }
-    if let Some(plot) = plot {
-        out.push_str(&format!(
-            "\n![Scale ratios per row: dot = median, bar = +- std of ratio / median; columns in the order of the table]({plot})\n"
-        ));
+    for figure in figures {
+        out.push_str(&format!("\n![{}]({})\n", figure.alt, figure.path));
     }
     out.push_str(&format!("\n{}\n", end_marker(group)));
     out
-}
-
-/// The scale-ratio plot as PNG bytes; `None` when no row has finished.
-///
-/// # Errors
-/// PNG encoding.
-pub fn scale_ratio_plot(results: &[RowResult]) -> Result<Option<Vec<u8>>> {
-    let points: Vec<Option<(f64, f64)>> = results
-        .iter()
-        .map(|r| r.run.as_ref().map(|(m, _, _)| (m.ratio_median as f64, m.ratio_std as f64)))
-        .collect();
-    let finished: Vec<(f64, f64)> = points.iter().flatten().copied().collect();
-    if finished.is_empty() {
-        return Ok(None);
-    }
-    let lo = finished.iter().map(|(m, s)| m * (1.0 - s)).fold(f64::INFINITY, f64::min).max(0.0);
-    let hi = finished.iter().map(|(m, s)| m * (1.0 + s)).fold(0.0, f64::max);
-    let spacing = grid_spacing(hi - lo);
-    let (lo, hi) = ((lo / spacing).floor() * spacing, (hi / spacing).ceil() * spacing + spacing);
-    let (col, margin, height) = (16usize, 20usize, 320usize);
-    let width = 2 * margin + col * points.len();
-    let mut pixels = vec![[255u8; 3]; width * height];
-    let y_of = |v: f64| {
-        let t = (v - lo) / (hi - lo).max(1e-9);
-        (margin as f64 + (1.0 - t) * (height - 2 * margin) as f64).round() as usize
-    };
-    let mut grid = lo;
-    while grid <= hi + 1e-9 {
-        let y = y_of(grid).min(height - 1);
-        for x in margin..width - margin {
-            pixels[y * width + x] = [210, 210, 210];
-        }
-        grid += spacing;
-    }
-    for (i, point) in points.iter().enumerate() {
-        let Some((median, std)) = point else { continue };
-        let x = margin + col * i + col / 2;
-        let (top, bottom) = (y_of(median * (1.0 + std)), y_of(median * (1.0 - std)));
-        for y in top.min(height - 1)..=bottom.min(height - 1) {
-            pixels[y * width + x] = [40, 90, 200];
-        }
-        let y = y_of(*median);
-        for dy in -2i64..=2 {
-            for dx in -2i64..=2 {
-                let (px, py) = (x as i64 + dx, y as i64 + dy);
-                if px >= 0 && py >= 0 && (px as usize) < width && (py as usize) < height {
-                    pixels[py as usize * width + px as usize] = [200, 40, 40];
-                }
-            }
-        }
-    }
-    Ok(Some(encode_rgb_png(width as u32, height as u32, &pixels)?))
-}
-
-/// A 1, 2 or 5 times a power of ten that cuts `range` into at most about 10 intervals.
-fn grid_spacing(range: f64) -> f64 {
-    let raw = (range / 10.0).max(1e-6);
-    let power = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * power).find(|&s| s >= raw).unwrap_or(10.0 * power)
 }
 
 /// Replaces (or appends) the results section of `group` in `text`.
@@ -298,6 +235,41 @@ pub fn splice(text: &str, group: &str, section: &str) -> String {
     }
 }
 
+/// A figure the section links to.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Figure {
+    /// Its path, as written into the markdown (relative to where `report` ran).
+    pub path: String,
+    /// Its alternative text.
+    pub alt: String,
+}
+
+/// The loss curves of the rows of paper table `table` from their records in
+/// `results/<group>/<row>/loss.csv` (empty for a row without one).
+///
+/// # Errors
+/// A loss.csv that cannot be read or parsed (named).
+fn loss_curves(
+    results_dir: &Path,
+    group: &str,
+    results: &[RowResult],
+    table: u32,
+) -> Result<Vec<crate::plots::loss_curves::Curve>> {
+    results
+        .iter()
+        .filter(|r| (table == 3) == r.row.base.is_some())
+        .map(|r| {
+            let path = results_dir.join(group).join(&r.row.id).join("loss.csv");
+            let curve = if r.run.is_some() && path.is_file() {
+                crate::train::records::loss_totals(&path)?
+            } else {
+                Vec::new()
+            };
+            Ok((r.row.id.clone(), curve))
+        })
+        .collect()
+}
+
 /// What [`report`] did.
 #[derive(Debug, Clone)]
 pub struct ReportOutcome {
@@ -305,6 +277,8 @@ pub struct ReportOutcome {
     pub out: PathBuf,
     /// Every ended run found in `runs/` and what recording it did.
     pub records: Vec<RecordChange>,
+    /// The figures written (none for a group without finished rows).
+    pub figures: Vec<Figure>,
 }
 
 /// Runs `report`: records the ended runs of `runs/` into `results/`, then writes the
@@ -326,8 +300,16 @@ pub fn report(args: &ReportArgs) -> Result<ReportOutcome> {
         None => Some(PathBuf::from("runs")).filter(|runs| runs.is_dir()),
     };
     let text = existing_report(&args.out, args.force)?;
-    let plot_path = args.figures.join(format!("scale_ratios_{group}.png"));
-    check_plot_path(&plot_path, args.force)?;
+    let figure_path = |name: &str| args.figures.join(format!("{name}.png"));
+    let names = [
+        format!("scale_ratios_{group}"),
+        format!("loss_curves_{group}_table2"),
+        format!("loss_curves_{group}_table3"),
+        format!("ablations_{group}"),
+    ];
+    for name in &names {
+        check_plot_path(&figure_path(name), args.force)?;
+    }
     // Two reports into one results folder at once would interleave their records.
     let _lock = crate::data::io::lock_or_refuse(&args.results, "recording runs into")?;
     let records = match &runs {
@@ -335,17 +317,52 @@ pub fn report(args: &ReportArgs) -> Result<ReportOutcome> {
         None => Vec::new(),
     };
     let results = collect(&args.results, &group)?;
-    let plot = match scale_ratio_plot(&results)? {
-        Some(png) => {
-            write_atomic(&plot_path, &png)?;
-            Some(plot_path.display().to_string())
+    let drawn = [
+        (
+            crate::plots::scale_ratios::figure(
+                &results,
+                &format!("Scale ratios per row, runs `{group}` (the paper's Fig. 4)"),
+            )?,
+            "Scale ratios per row (the paper's Fig. 4): median and spread of the per-image ratio, ours beside the paper's per-representation values",
+        ),
+        (
+            crate::plots::loss_curves::figure(
+                &loss_curves(&args.results, &group, &results, 2)?,
+                &format!(
+                    "Table 2 rows, runs `{group}`: total loss (y) per training step (x), each panel on its own y scale"
+                ),
+            )?,
+            "Loss curves of the Table 2 rows",
+        ),
+        (
+            crate::plots::loss_curves::figure(
+                &loss_curves(&args.results, &group, &results, 3)?,
+                &format!(
+                    "Table 3 rows, runs `{group}`: total loss (y) per training step (x), each panel on its own y scale"
+                ),
+            )?,
+            "Loss curves of the Table 3 rows",
+        ),
+        (
+            crate::plots::ablations::figure(
+                &crate::train::comparisons::differences(&results),
+                &format!("The paper's ablations, runs `{group}`: paper vs ours"),
+            )?,
+            "The paper's ablations: change of abs_rel, paper vs ours",
+        ),
+    ];
+    let mut figures = Vec::new();
+    for (name, (png, alt)) in names.iter().zip(drawn) {
+        if let Some(png) = png {
+            let path = figure_path(name);
+            write_atomic(&path, &png)?;
+            figures.push(Figure { path: path.display().to_string(), alt: alt.to_string() });
         }
-        None => None,
-    };
+    }
     let warmups = collect_warmups(&args.results, args.profile.name())?;
-    let section = render(&results, &warmups, &group, plot.as_deref());
+    let section = render(&results, &warmups, &group, &figures);
     write_atomic(&args.out, splice(&text, &group, &section).as_bytes())?;
-    Ok(ReportOutcome { out: args.out.clone(), records })
+    Ok(ReportOutcome { out: args.out.clone(), records, figures })
 }
 
 /// The text of the markdown file `out` that `report` splices its section into: empty for a

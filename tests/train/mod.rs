@@ -6,6 +6,7 @@ mod comparisons;
 mod concurrent;
 mod config;
 mod determinism;
+mod figures;
 mod oracle;
 mod report;
 mod smoke;

@@ -1,0 +1,75 @@
+//! The report's figures, drawn with plotters into an RGB buffer and encoded as PNG by the
+//! `image` crate (best compression, adaptive filters: the figures are committed).
+//!
+//! Text is rasterised by ab_glyph from DejaVu Sans, which the `dejavu` crate embeds: a figure
+//! needs no font from the system, and its bytes depend only on the records it is drawn from
+//! (a test draws each twice and from a copy of the records). Every figure has a title, axis
+//! descriptions, row names and a legend.
+//!
+//! | figure | module | file |
+//! |---|---|---|
+//! | scale ratios per row (the paper's Fig. 4) | [`scale_ratios`] | `docs/scale_ratios_<group>.png` |
+//! | loss curves, one panel per row | [`loss_curves`] | `docs/loss_curves_<group>_table<N>.png` |
+//! | the paper's ablations, paper vs ours | [`ablations`] | `docs/ablations_<group>.png` |
+
+pub mod ablations;
+pub mod loss_curves;
+pub mod scale_ratios;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::error::{Error, Result};
+
+/// The font family every figure uses (registered once, from the embedded DejaVu Sans).
+pub const FONT: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        if plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_err()
+        {
+            unreachable!("the embedded DejaVu Sans is a valid TrueType font");
+        }
+    });
+}
+
+/// A figure of `width` x `height` pixels on a white background, drawn by `draw`, as PNG
+/// bytes. `name` is used in the error message.
+///
+/// # Errors
+/// If drawing fails (plotters' message, with `name`), or PNG encoding.
+pub fn png<E: std::fmt::Display>(
+    name: &str,
+    (width, height): (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> std::result::Result<(), E>,
+) -> Result<Vec<u8>> {
+    register_font();
+    let mut buffer = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
+        draw(&root).map_err(|e| Error::invalid(name, format!("drawing the figure failed: {e}")))?;
+        root.present()
+            .map_err(|e| Error::invalid(name, format!("drawing the figure failed: {e}")))?;
+    }
+    let mut out = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new_with_quality(
+        &mut out,
+        image::codecs::png::CompressionType::Best,
+        image::codecs::png::FilterType::Adaptive,
+    );
+    image::ImageEncoder::write_image(
+        encoder,
+        &buffer,
+        width,
+        height,
+        image::ExtendedColorType::Rgb8,
+    )
+    .map_err(|e| Error::invalid(name, format!("encoding the figure as PNG failed: {e}")))?;
+    Ok(out)
+}
+
+/// Our colour (blue) and the paper's (red), in every figure.
+pub const OURS: RGBColor = RGBColor(31, 90, 180);
+/// See [`OURS`].
+pub const PAPER: RGBColor = RGBColor(200, 40, 40);

@@ -1,0 +1,83 @@
+//! The report's figures are drawn from the records alone: the same records give the same
+//! bytes, other records other bytes, and each is a PNG of the size its layout gives.
+
+use monodepth_repro::plots::{ablations, loss_curves};
+use monodepth_repro::train::cli::ReportArgs;
+use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::train::report::report;
+use monodepth_repro::train::run::Checkpoints;
+use monodepth_repro::train::{TrainConfig, TrainProfile};
+
+fn dimensions(png: &[u8]) -> (u32, u32) {
+    let image = image::load_from_memory(png).expect("a PNG");
+    (image.width(), image.height())
+}
+
+#[test]
+fn a_loss_curve_figure_is_the_same_bytes_for_the_same_curves_and_changes_with_them() {
+    let curves =
+        vec![("A".to_string(), vec![(0, 0.3), (1, 0.2), (2, 0.25)]), ("B".to_string(), Vec::new())];
+    let first = loss_curves::figure(&curves, "t").unwrap().unwrap();
+    assert_eq!(first, loss_curves::figure(&curves, "t").unwrap().unwrap());
+    assert_eq!(dimensions(&first), (1200, 190), "6 panels of 200x150 and a title");
+    let mut other = curves.clone();
+    other[0].1[1].1 = 0.1;
+    assert_ne!(first, loss_curves::figure(&other, "t").unwrap().unwrap());
+    let none = vec![("A".to_string(), Vec::new())];
+    assert!(loss_curves::figure(&none, "t").unwrap().is_none(), "no curve: no figure");
+}
+
+#[test]
+fn an_ablation_figure_is_the_same_bytes_for_the_same_differences() {
+    let differences =
+        vec![("x: A → B".to_string(), -0.01, Some(0.02)), ("y: B → C".to_string(), 0.003, None)];
+    let first = ablations::figure(&differences, "t").unwrap().unwrap();
+    assert_eq!(first, ablations::figure(&differences, "t").unwrap().unwrap());
+    assert_eq!(dimensions(&first), (1000, 130 + 2 * 18));
+    let unrun = vec![("y: B → C".to_string(), 0.003, None)];
+    assert!(ablations::figure(&unrun, "t").unwrap().is_none(), "nothing of ours: no figure");
+}
+
+#[test]
+fn report_draws_byte_identical_figures_from_the_records_alone() {
+    let runs = tempfile::tempdir().unwrap();
+    let options = super::options(runs.path(), Checkpoints::Off);
+    for id in ["R0", "R1"] {
+        let config =
+            TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+        super::finished(&config, &options);
+    }
+    let results = tempfile::tempdir().unwrap();
+    let args = |name: &str, runs_dir: Option<std::path::PathBuf>| ReportArgs {
+        profile: TrainProfile::Smoke,
+        runs: runs_dir,
+        results: results.path().to_path_buf(),
+        steps: None,
+        seed: DEFAULT_RUN_SEED,
+        out: results.path().join(format!("{name}.md")),
+        figures: results.path().join(name),
+        force: false,
+    };
+    let first = report(&args("first", Some(runs.path().to_path_buf()))).unwrap();
+    let names: Vec<String> = first
+        .figures
+        .iter()
+        .map(|f| std::path::Path::new(&f.path).file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        ["scale_ratios_smoke.png", "loss_curves_smoke_table2.png", "ablations_smoke.png"],
+        "Table 3 has no finished row here, so no loss-curve figure of its own"
+    );
+    // From the records alone (an empty runs folder): the same bytes.
+    let no_runs = tempfile::tempdir().unwrap();
+    let second = report(&args("second", Some(no_runs.path().to_path_buf()))).unwrap();
+    assert_eq!(second.figures.len(), first.figures.len());
+    for (a, b) in first.figures.iter().zip(&second.figures) {
+        assert_eq!(std::fs::read(&a.path).unwrap(), std::fs::read(&b.path).unwrap(), "{}", a.path);
+    }
+    let section = std::fs::read_to_string(results.path().join("first.md")).unwrap();
+    for figure in &first.figures {
+        assert!(section.contains(&format!("]({})", figure.path)), "{} is linked", figure.path);
+    }
+}
