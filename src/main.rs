@@ -98,6 +98,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 "table {number}: expected 1; tables 2 and 3 come from training: run `reproduce --table {number} --profile mini`, then `report --profile mini`"
             )
         }
+        Command::Reproduce(args) if args.plan => {
+            for job in monodepth_repro::train::cli::plan(&args)? {
+                println!("{job}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Reproduce(args) => {
             monodepth_repro::train::cli::reproduce(&args)?;
             Ok(ExitCode::SUCCESS)

@@ -41,6 +41,14 @@ pub struct ReproduceArgs {
     /// Train again even if a run directory exists (it is replaced).
     #[arg(long)]
     pub force: bool,
+    /// Print the campaign as independent jobs instead of training: one line per row and
+    /// seed, each a complete `reproduce` command (with `--resume`), for a job array or any
+    /// runner that executes lines (see REPRODUCING.md, "Campaigns on a scheduler").
+    #[arg(long)]
+    pub plan: bool,
+    /// With `--plan`: this many run seeds, from `--seed` upward (`--seed`, `--seed` + 1, ...).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub seeds: u64,
 }
 
 /// Resolves the rows a `reproduce` invocation names.
@@ -69,6 +77,21 @@ pub fn selected_rows(args: &ReproduceArgs) -> Result<Vec<TableRow>> {
 /// reported at once, the others still run, and the invocation then fails naming every
 /// diverged row.
 pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
+    if args.plan {
+        return Err(Error::invalid(
+            "--plan",
+            "expected `plan` to be called for --plan: it prints jobs and trains nothing",
+        ));
+    }
+    if args.seeds != 1 {
+        return Err(Error::invalid(
+            "--seeds",
+            format!(
+                "--seeds {} plans jobs: add --plan to print them (one `reproduce` trains one seed, --seed)",
+                args.seeds
+            ),
+        ));
+    }
     let rows = selected_rows(args)?;
     let options = RunOptions {
         data_dir: args.data.clone(),
@@ -206,10 +229,40 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
 /// option that decides the run's folder or data is repeated, so the command works as printed
 /// and touches only that row's run.
 pub fn rerun_command(args: &ReproduceArgs, row: &str, flag: &str) -> String {
+    job_command(args, row, args.seed, flag)
+}
+
+/// The campaign of `args` as independent jobs ([`ReproduceArgs::plan`]): for each of the
+/// `--seeds` seeds from `--seed` upward, every selected row, each line a complete command
+/// that trains that row with that seed (`--resume`, or `--force` when given). Lines are seed
+/// by seed in table order, so the first finished jobs make whole tables of the first seed.
+///
+/// # Errors
+/// As [`selected_rows`]; a seed range past `u64::MAX`.
+pub fn plan(args: &ReproduceArgs) -> Result<Vec<String>> {
+    let rows = selected_rows(args)?;
+    let flag = if args.force { "--force" } else { "--resume" };
+    let last = args.seed.checked_add(args.seeds - 1).ok_or_else(|| {
+        Error::invalid(
+            "--seeds",
+            format!(
+                "expected seeds from --seed {} that fit in 64 bits, found {} of them",
+                args.seed, args.seeds
+            ),
+        )
+    })?;
+    Ok((args.seed..=last)
+        .flat_map(|seed| rows.iter().map(move |row| job_command(args, &row.id, seed, flag)))
+        .collect())
+}
+
+/// The `reproduce` command of `row` with `seed` and `flag`, repeating the options of `args`
+/// that decide the run's folder or data.
+fn job_command(args: &ReproduceArgs, row: &str, seed: u64, flag: &str) -> String {
     let mut command =
         format!("monodepth-repro reproduce {} --profile {}", shell_word(row), args.profile.name());
-    if args.seed != DEFAULT_RUN_SEED {
-        command += &format!(" --seed {}", args.seed);
+    if seed != DEFAULT_RUN_SEED {
+        command += &format!(" --seed {seed}");
     }
     if let Some(steps) = args.steps {
         command += &format!(" --steps {steps}");

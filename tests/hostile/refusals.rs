@@ -94,6 +94,8 @@ fn the_suggested_force_command_repeats_every_option_that_decides_the_run() {
         steps: Some(3),
         resume: false,
         force: false,
+        plan: false,
+        seeds: 1,
     };
     assert_eq!(
         rerun_command(&args, "R0", "--force"),

@@ -42,6 +42,8 @@ fn reproduce_names_a_finished_run_of_another_configuration_instead_of_keeping_it
         steps: None,
         resume: true,
         force,
+        plan: false,
+        seeds: 1,
     };
     let error = reproduce(&args(false)).unwrap_err().to_string();
     assert!(error.contains("another configuration") && error.contains("R0"), "{error}");

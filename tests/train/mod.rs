@@ -8,6 +8,7 @@ mod config;
 mod determinism;
 mod figures;
 mod oracle;
+mod plan;
 mod report;
 mod smoke;
 mod warmup;
