@@ -1,7 +1,7 @@
 //! The burn devices this crate computes on.
 //!
 //! flex (burn's pure-Rust CPU backend) is the default and the only backend used for training:
-//! it is deterministic across runs and thread counts (see `shared/burn-notes.md` of the
+//! it is deterministic across runs and thread counts (see `docs/burn-notes.md` of the
 //! project). burn's deprecated ndarray backend is available behind the cargo feature
 //! `ndarray`; the goldens are then checked on both, forward values only.
 

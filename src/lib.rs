@@ -12,7 +12,14 @@
 //! | - | [`conformance`] | the golden-file contract (v1), registry, check and verify |
 //! | - | [`determinism`] | ChaCha8 streams, tensor checksums, manifests |
 //!
+//! | - | [`plots`] | the report's figures |
+//!
 //! Dependencies point one way: `ops` <- `eval` and `conformance`; nothing depends on the binary.
+//!
+//! # References cited in the docs
+//! `reference-semantics.md <section>` (the reference implementations' formulas, constants and
+//! border rules, restated), `burn-notes.md` (measured facts about burn 0.22) and
+//! `conformance-v1.md` (the golden format) are committed under `docs/`.
 
 pub mod backend;
 pub mod conformance;

@@ -1,4 +1,4 @@
-//! The golden-file contract, conformance suite v1 (`shared/conformance-v1.md`, restated in
+//! The golden-file contract, conformance suite v1 (`docs/conformance-v1.md`, restated in
 //! REPRODUCING.md).
 //!
 //! - [`format`]: the file format, its reader (errors name file, case and field) and its

@@ -24,7 +24,7 @@
 //! order (`rng(seed, "shuffle", epoch)`), augmentation (`(seed, epoch, sample)`) and the
 //! auto-mask tie noise (`rng(seed, "train/tie_noise", 4 step + scale)`). Nothing depends on
 //! time, thread count or hash order; every reduction over a large tensor goes dimension by
-//! dimension (see `shared/burn-notes.md`).
+//! dimension (see `docs/burn-notes.md`).
 
 pub mod checkpoint;
 pub mod cli;
