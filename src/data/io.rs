@@ -102,6 +102,19 @@ pub fn lock_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.lock"))
 }
 
+/// Opens (creating it and its folder if missing) the lock file `path`; its content is not used.
+fn open_lock_file(path: &Path) -> Result<std::fs::File> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        create_dir_all(parent)?;
+    }
+    std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(path)
+        .map_err(|e| Error::io(path, "opening lock file", e))
+}
+
 /// Takes an exclusive advisory lock on `path` (created if missing; its content is not used)
 /// and holds it until the returned file is dropped. When another process (or another open of
 /// the file) holds it, `on_wait` is called once and the call blocks until it is released.
@@ -111,15 +124,7 @@ pub fn lock_path(path: &Path) -> PathBuf {
 /// # Errors
 /// If the lock file cannot be created or locked.
 pub fn lock_exclusive(path: &Path, on_wait: impl FnOnce()) -> Result<std::fs::File> {
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        create_dir_all(parent)?;
-    }
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(path)
-        .map_err(|e| Error::io(path, "opening lock file", e))?;
+    let file = open_lock_file(path)?;
     match file.try_lock() {
         Ok(()) => Ok(file),
         Err(std::fs::TryLockError::WouldBlock) => {
@@ -142,15 +147,7 @@ pub fn lock_exclusive(path: &Path, on_wait: impl FnOnce()) -> Result<std::fs::Fi
 /// be created or locked.
 pub fn lock_or_refuse(target: &Path, doing: &str) -> Result<std::fs::File> {
     let path = lock_path(target);
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        create_dir_all(parent)?;
-    }
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .map_err(|e| Error::io(&path, "opening lock file", e))?;
+    let file = open_lock_file(&path)?;
     match file.try_lock() {
         Ok(()) => Ok(file),
         Err(std::fs::TryLockError::WouldBlock) => Err(Error::invalid(

@@ -111,12 +111,20 @@ impl Verdict {
     }
 }
 
-/// Per comparison of [`COMPARISONS`]: its label (`change: base → with`), the paper's change
-/// of abs_rel and ours (`None` when a row has no finished run or predicts constant depth).
+/// One comparison measured on `results`: the paper's change of abs_rel, ours (both rows
+/// finished), and whether one of the two runs predicts constant depth.
+struct Measured {
+    comparison: Comparison,
+    paper: f64,
+    ours: Option<f64>,
+    constant_depth: bool,
+}
+
+/// Every comparison of [`COMPARISONS`] measured on `results`.
 ///
 /// # Panics
 /// As [`render`].
-pub fn differences(results: &[RowResult]) -> Vec<crate::plots::ablations::Difference> {
+fn measure(results: &[RowResult]) -> Vec<Measured> {
     let find = |id: &str| {
         results
             .iter()
@@ -126,12 +134,30 @@ pub fn differences(results: &[RowResult]) -> Vec<crate::plots::ablations::Differ
     let ours = |r: &RowResult| r.run.as_ref().map(|(m, _, _)| f64::from(m.metrics.abs_rel));
     COMPARISONS
         .iter()
-        .map(|c| {
-            let (base, with) = (find(c.base), find(c.with));
-            let paper = with.row.paper.abs_rel - base.row.paper.abs_rel;
-            let constant = base.constant_depth() || with.constant_depth();
-            let delta = ours(base).zip(ours(with)).map(|(b, w)| w - b).filter(|_| !constant);
-            (format!("{}: {} → {}", c.change, c.base, c.with), paper, delta)
+        .map(|&comparison| {
+            let (base, with) = (find(comparison.base), find(comparison.with));
+            Measured {
+                comparison,
+                paper: with.row.paper.abs_rel - base.row.paper.abs_rel,
+                ours: ours(base).zip(ours(with)).map(|(b, w)| w - b),
+                constant_depth: base.constant_depth() || with.constant_depth(),
+            }
+        })
+        .collect()
+}
+
+/// Per comparison of [`COMPARISONS`]: its label (`change: base → with`), the paper's change
+/// of abs_rel and ours (`None` when a row has no finished run or predicts constant depth).
+///
+/// # Panics
+/// As [`render`].
+pub fn differences(results: &[RowResult]) -> Vec<crate::plots::ablations::Difference> {
+    measure(results)
+        .into_iter()
+        .map(|m| {
+            let c = m.comparison;
+            let ours = m.ours.filter(|_| !m.constant_depth);
+            (format!("{}: {} → {}", c.change, c.base, c.with), m.paper, ours)
         })
         .collect()
 }
@@ -142,25 +168,13 @@ pub fn differences(results: &[RowResult]) -> Vec<crate::plots::ablations::Differ
 /// # Panics
 /// If a comparison names a row that `results` does not hold (all 43 rows are collected).
 pub fn render(results: &[RowResult]) -> String {
-    let find = |id: &str| {
-        results
-            .iter()
-            .find(|r| r.row.id == id)
-            .unwrap_or_else(|| panic!("comparison row {id} is one of the 43"))
-    };
-    let ours = |r: &RowResult| r.run.as_ref().map(|(m, _, _)| f64::from(m.metrics.abs_rel));
     let mut rows = String::new();
     let (mut agree, mut decided, mut both_ran) = (0, 0, false);
-    for c in COMPARISONS {
-        let (base, with) = (find(c.base), find(c.with));
-        let paper = with.row.paper.abs_rel - base.row.paper.abs_rel;
-        let ours_delta = ours(base).zip(ours(with)).map(|(b, w)| w - b);
+    for m in measure(results) {
+        let (c, paper, ours_delta) = (m.comparison, m.paper, m.ours);
         both_ran |= ours_delta.is_some();
-        let verdict = if base.constant_depth() || with.constant_depth() {
-            Verdict::ConstantDepth
-        } else {
-            Verdict::of(paper, ours_delta)
-        };
+        let verdict =
+            if m.constant_depth { Verdict::ConstantDepth } else { Verdict::of(paper, ours_delta) };
         if matches!(verdict, Verdict::Agrees | Verdict::Disagrees) {
             decided += 1;
             agree += usize::from(verdict == Verdict::Agrees);

@@ -14,18 +14,7 @@ use super::{fixture, scratch};
 
 const DRIVE: &str = "2011_09_26/2011_09_26_drive_0001_sync";
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let path = entry.unwrap().path();
-        let target = to.join(path.file_name().unwrap());
-        if path.is_dir() {
-            copy_dir(&path, &target);
-        } else {
-            std::fs::copy(&path, &target).unwrap();
-        }
-    }
-}
+use crate::common::copy_dir;
 
 /// A private copy of the fixture.
 fn fixture_copy(name: &str) -> PathBuf {

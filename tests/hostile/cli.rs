@@ -1,8 +1,6 @@
 //! Through the binary: filters that select nothing, outputs that are not ours, sizes over
 //! the limits, values the formats do not have, and one OS message per error.
 
-use std::path::Path;
-
 use super::{assert_exit, run_in, text};
 
 fn repo() -> std::path::PathBuf {
@@ -161,7 +159,7 @@ fn a_preview_frame_past_the_drives_is_refused() {
 fn a_fifo_inside_a_dataset_is_named_instead_of_hanging_verify() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("smoke");
-    copy_tree(&crate::train::smoke_root(), &data);
+    crate::common::copy_dir(&crate::train::smoke_root(), &data);
     let fifo = data.join("stray");
     let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
     assert!(made.success());
@@ -177,17 +175,4 @@ fn an_os_error_is_printed_once_and_a_missing_input_is_bad_input() {
     assert_exit(&output, 2);
     assert_eq!(text(&output).matches("os error 2").count(), 1, "{}", text(&output));
     assert!(text(&output).contains("no-such-dataset"));
-}
-
-fn copy_tree(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let path = entry.unwrap().path();
-        let target = to.join(path.file_name().unwrap());
-        if path.is_dir() {
-            copy_tree(&path, &target);
-        } else {
-            std::fs::copy(&path, &target).unwrap();
-        }
-    }
 }
