@@ -1,5 +1,6 @@
 //! Training-step benches (issue 6): one full step (loss, backward, Adam) of M3 at the mini
-//! resolution and batch for every Table 3 encoder, and where an M3 step's time goes.
+//! resolution and batch for every Table 3 encoder, S2's step, and where an M3 step's time
+//! goes. `benches/compare.sh` times S2's and M3's beside PyTorch's (`benches/torch_step.py`).
 //!
 //! Run: `cargo bench --bench main -- train/` (ten flat samples per row)
 
@@ -106,8 +107,16 @@ fn m3_parts(c: &mut Criterion) {
     group.finish();
 }
 
+/// S2's step (monodepth2's configuration: scaled disparity, min reprojection, auto-mask) at
+/// step 0: the row that `benches/torch_step.py --row S2` mirrors (`benches/compare.sh`).
+fn s2_step(c: &mut Criterion) {
+    let config = config("S2");
+    step_bench(c, "train/step_s2_224x64_b4", "S2", &config, 0);
+}
+
 /// All training benches.
 pub fn benches(c: &mut Criterion) {
     m3_parts(c);
+    s2_step(c);
     table3_steps(c);
 }
