@@ -130,3 +130,23 @@ fn a_printed_force_command_runs_as_printed() {
     assert!(words.contains(&"--seed") && words.contains(&"--force"), "{command}");
     assert_exit(&run_in(runs.path(), &words), 0);
 }
+
+#[test]
+fn an_error_inside_the_hidden_work_folder_is_named_by_the_users_path() {
+    use monodepth_repro::Error;
+    use std::path::Path;
+    let (work, out) = (Path::new("data/.mini.partial"), Path::new("data/mini"));
+    let file = work.join("2011_09_26/calib_cam_to_cam.txt");
+    let io = Error::io(&file, "writing", std::io::Error::other("disk full"));
+    assert_eq!(
+        io.with_path_prefix(work, out).to_string(),
+        "data/mini/2011_09_26/calib_cam_to_cam.txt: writing: disk full"
+    );
+    let invalid = Error::invalid(file.display().to_string(), "expected PNG");
+    assert_eq!(
+        invalid.with_path_prefix(work, out).to_string(),
+        "data/mini/2011_09_26/calib_cam_to_cam.txt: expected PNG"
+    );
+    let elsewhere = Error::parse("other/file.txt", "line 1");
+    assert_eq!(elsewhere.with_path_prefix(work, out).to_string(), "other/file.txt: line 1");
+}
