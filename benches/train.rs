@@ -32,14 +32,20 @@ fn config(id: &str) -> TrainConfig {
 }
 
 /// One optimiser step of `config` at `step` (the motion map is on from the ramp's start).
+/// The networks are built on the bench's first call, so a filter that skips this bench
+/// skips building them too (Table 3's ten models with motion nets take most of a minute).
 fn step_bench(c: &mut Criterion, group: &str, id: &str, config: &TrainConfig, step: u64) {
     let device = autodiff_device();
-    let frames = frames(config, &device);
-    let mut model = Some(Model::new(config, &device));
+    let mut inputs: Option<StepFrames> = None;
+    let mut model: Option<Model> = None;
     let mut optim = AdamConfig::new().with_epsilon(1e-8).init();
     let mut group = c.benchmark_group(group);
     group.sample_size(10).sampling_mode(SamplingMode::Flat);
     group.bench_function(BenchmarkId::from_parameter(id), |b| {
+        let frames = inputs.get_or_insert_with(|| frames(config, &device)).clone();
+        if model.is_none() {
+            model = Some(Model::new(config, &device));
+        }
         b.iter(|| {
             let m = model.take().expect("model");
             let loss = step_loss(&m, config, &frames, step).expect("valid input").total();
@@ -65,32 +71,36 @@ fn m3_parts(c: &mut Criterion) {
     step_bench(c, "train/m3_parts_224x64_b4", "step_before_motion", &config, 0);
     let device = autodiff_device();
     let frames = frames(&config, &device);
-    let model = Model::new(&config, &device);
+    // Built on first use, so that a filter skipping these benches does not build it.
+    let lazy = std::cell::OnceCell::new();
+    let model = || lazy.get_or_init(|| Model::new(&config, &device));
     let mut group = c.benchmark_group("train/m3_parts_224x64_b4");
     group.sample_size(10).sampling_mode(SamplingMode::Flat);
     let three = Tensor::cat(frames.color_aug.clone(), 0);
     group.bench_function("depth_forward_3_frames", |b| {
-        b.iter(|| model.depth(three.clone()).expect("valid").depth[0].clone().into_data())
+        b.iter(|| model().depth(three.clone()).expect("valid").depth[0].clone().into_data())
     });
     group.bench_function("depth_forward_backward_3_frames", |b| {
+        let model = model();
         b.iter(|| {
             let out = model.depth(three.clone()).expect("valid");
             let loss = out.depth.into_iter().map(|d| d.mean()).reduce(|a, b| a + b).expect("4");
-            GradientsParams::from_grads(loss.backward(), &model)
+            GradientsParams::from_grads(loss.backward(), model)
         })
     });
     group.bench_function("pose_forward_2_pairs", |b| {
+        let model = model();
         b.iter(|| {
             let p = model.pose.forward(frames.color_aug[0].clone(), frames.color_aug[1].clone());
             let q = model.pose.forward(frames.color_aug[1].clone(), frames.color_aug[2].clone());
             (p.expect("valid").translation.into_data(), q.expect("valid").translation.into_data())
         })
     });
-    let motion = model.motion.as_ref().expect("M3 has a motion net");
     let pair = Tensor::cat(vec![frames.color_aug[1].clone(), frames.color_aug[0].clone()], 0);
     let [b2, _, h, w] = pair.dims();
     let depth = Tensor::<4>::ones([b2, 1, h, w], &device);
     group.bench_function("motion_forward_2_pairs", |b| {
+        let motion = model().motion.as_ref().expect("M3 has a motion net");
         b.iter(|| {
             motion
                 .forward(pair.clone(), depth.clone(), pair.clone(), depth.clone())
@@ -100,8 +110,9 @@ fn m3_parts(c: &mut Criterion) {
         })
     });
     group.bench_function("loss_forward_motion_on", |b| {
+        let model = model();
         b.iter(|| {
-            step_loss(&model, &config, &frames, config.steps).expect("valid").total().into_data()
+            step_loss(model, &config, &frames, config.steps).expect("valid").total().into_data()
         })
     });
     group.finish();
