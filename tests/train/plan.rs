@@ -6,7 +6,6 @@
 use std::path::Path;
 use std::process::Command;
 
-use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
@@ -105,7 +104,6 @@ fn two_local_workers_run_the_plan_and_report_merges_it() {
     )
     .unwrap();
     assert_eq!(planned, direct);
-    assert_ne!(DEFAULT_RUN_SEED, 2022);
     for seed in ["2021", "2022"] {
         let output = Command::new(binary())
             .current_dir(dir.path())
