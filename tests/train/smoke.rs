@@ -3,15 +3,18 @@
 //!
 //! Two tiers of pins:
 //! - bits (`snapshots/train_smoke_checksums_table{2,3}.json`): the sha256 of weights,
-//!   predictions and metrics. They hold for one CPU feature set (burn and gemm pick SIMD
-//!   kernels at run time, see REPRODUCING.md); on a CPU with another fingerprint the bit
-//!   comparison is reported as not comparable on stderr;
-//! - values (`snapshots/train_smoke_values_table{2,3}.json`): every row's loss curve (total
-//!   and every term per step) and its metrics, compared on every CPU within
-//!   [`RELATIVE_TOLERANCE`] (the a1-a3 threshold shares within [`SHARE_TOLERANCE`]), so a change
-//!   in training behaviour fails on any machine, not only on the pinning one.
+//!   predictions and metrics, one set per CPU feature set they were pinned on (burn and gemm
+//!   pick SIMD kernels at run time, see REPRODUCING.md). On a CPU whose fingerprint has no set
+//!   the bit comparison is reported as not comparable on stderr;
+//! - values (`snapshots/train_smoke_values_table{2,3}.json`, pinned on the first CPU of the
+//!   bit pins): every row's loss curve (total and every term per step) and its metrics,
+//!   compared on every CPU, so a change in training behaviour fails on any machine, not only
+//!   on a pinning one. The first step's loss (the initial weights' forward pass) within
+//!   [`FIRST_STEP_TOLERANCE`]; later steps and the metrics within [`RELATIVE_TOLERANCE`]; the
+//!   a1-a3 threshold shares within [`SHARE_TOLERANCE`].
 //!
-//! `MONODEPTH_REPIN=1 cargo test train::smoke` rewrites both (say why in the commit).
+//! `MONODEPTH_REPIN=1 cargo test train::smoke` rewrites this CPU's bit pins (adding its set
+//! if it has none) and, on the first CPU of the bit pins, the values (say why in the commit).
 
 use std::collections::BTreeMap;
 
@@ -22,15 +25,34 @@ use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 use serde::{Deserialize, Serialize};
 
-#[derive(Debug, PartialEq, Serialize, Deserialize)]
-struct Pins {
+/// The bit pins of one CPU feature set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct PinSet {
     cpu: String,
     rows: BTreeMap<String, [String; 3]>,
 }
 
-/// Relative tolerance of the value pins: kernels of another SIMD family round differently
-/// (last bits of f32 sums), which two Adam steps and the evaluation carry far below this.
-const RELATIVE_TOLERANCE: f64 = 1e-4;
+/// Every CPU's bit pins; the first set's CPU also pinned the values.
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
+struct Pins {
+    sets: Vec<PinSet>,
+}
+
+/// Relative tolerance of the first step's loss values: the same initial weights and batch on
+/// another SIMD family differ only in the rounding of f32 sums, which the DW-SSIM's small
+/// variances (c2 = 9e-6) amplify most. Measured between an AVX-512 Intel CPU (the value pins)
+/// and an AVX2 AMD EPYC: at most 1.05e-5 (S5), 8.8e-7 in the rows without DW-SSIM (R1).
+const FIRST_STEP_TOLERANCE: f64 = 5e-5;
+
+/// Relative tolerance of the later steps' losses and of the metrics: the first Adam step
+/// amplifies the rounding differences (Adam divides by the root of tiny second moments).
+/// Measured between the same two CPUs: at most 2.4e-3 (ResNet-50's scale-ratio std), 1.3e-3
+/// for losses (DeResNet-101 at step 1).
+const RELATIVE_TOLERANCE: f64 = 1e-2;
+
+/// Absolute floor of every value comparison: the variance term of the disparity rows is about
+/// 3e-16 (R5), where a relative tolerance means nothing.
+const ABSOLUTE_FLOOR: f64 = 1e-12;
 
 /// Absolute tolerance of the a1, a2, a3 shares: a pixel whose ratio sits on a threshold may
 /// cross it under another rounding (one pixel of the smoke test set is below 1e-4).
@@ -60,12 +82,23 @@ fn row_values(dir: &std::path::Path) -> Values {
     Values { loss, metrics }
 }
 
+#[derive(Debug, Clone, Copy)]
+enum Tolerance {
+    /// [`SHARE_TOLERANCE`], absolute.
+    Share,
+    /// Relative to the larger magnitude.
+    Relative(f64),
+}
+
 /// Where `found` is outside the tolerance of `pinned`, as readable lines.
 fn value_differences(row: &str, pinned: &Values, found: &Values) -> Vec<String> {
     let mut out = Vec::new();
-    let close = |a: f64, b: f64, share: bool| {
-        let tol = if share { SHARE_TOLERANCE } else { RELATIVE_TOLERANCE * a.abs().max(b.abs()) };
-        (a - b).abs() <= tol.max(1e-9)
+    let close = |a: f64, b: f64, tolerance: Tolerance| {
+        let tol = match tolerance {
+            Tolerance::Share => SHARE_TOLERANCE,
+            Tolerance::Relative(r) => r * a.abs().max(b.abs()),
+        };
+        (a - b).abs() <= tol.max(ABSOLUTE_FLOOR)
     };
     if pinned.loss.len() != found.loss.len() {
         out.push(format!(
@@ -75,12 +108,19 @@ fn value_differences(row: &str, pinned: &Values, found: &Values) -> Vec<String> 
         ));
     }
     for (step, (p, f)) in pinned.loss.iter().zip(&found.loss).enumerate() {
-        if p.len() != f.len() || p.iter().zip(f).any(|(a, b)| !close(*a, *b, false)) {
+        let tolerance =
+            Tolerance::Relative(if step == 0 { FIRST_STEP_TOLERANCE } else { RELATIVE_TOLERANCE });
+        if p.len() != f.len() || p.iter().zip(f).any(|(a, b)| !close(*a, *b, tolerance)) {
             out.push(format!("{row}: loss at step {step}: pinned {p:?}, found {f:?}"));
         }
     }
     for (i, (a, b)) in pinned.metrics.iter().zip(&found.metrics).enumerate() {
-        if !close(*a, *b, (4..7).contains(&i)) {
+        let tolerance = if (4..7).contains(&i) {
+            Tolerance::Share
+        } else {
+            Tolerance::Relative(RELATIVE_TOLERANCE)
+        };
+        if !close(*a, *b, tolerance) {
             out.push(format!("{row}: metric {i}: pinned {a}, found {b}"));
         }
     }
@@ -109,15 +149,23 @@ fn check_table(table: u32, expected_rows: usize) {
         values.insert(row.id.clone(), row_values(&runs.path().join("smoke").join(&row.id)));
     }
     assert_eq!(rows.len(), expected_rows);
-    let found = Pins { cpu: cpu_fingerprint(), rows };
+    let found = PinSet { cpu: cpu_fingerprint(), rows };
     let root = crate::common::repo_root();
     let path = root.join(format!("snapshots/train_smoke_checksums_table{table}.json"));
     let values_path = root.join(format!("snapshots/train_smoke_values_table{table}.json"));
+    let mut pinned: Pins = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    let values_cpu = pinned.sets.first().map(|set| set.cpu.clone());
     if std::env::var_os("MONODEPTH_REPIN").is_some() {
-        let text = serde_json::to_string_pretty(&found).unwrap() + "\n";
+        match pinned.sets.iter_mut().find(|set| set.cpu == found.cpu) {
+            Some(set) => *set = found.clone(),
+            None => pinned.sets.push(found.clone()),
+        }
+        let text = serde_json::to_string_pretty(&pinned).unwrap() + "\n";
         std::fs::write(&path, text).unwrap();
-        std::fs::write(&values_path, serde_json::to_string_pretty(&values).unwrap() + "\n")
-            .unwrap();
+        if values_cpu.is_none_or(|cpu| cpu == found.cpu) {
+            std::fs::write(&values_path, serde_json::to_string_pretty(&values).unwrap() + "\n")
+                .unwrap();
+        }
         return;
     }
     // Tier 2, on every CPU: the values within tolerance.
@@ -139,26 +187,26 @@ fn check_table(table: u32, expected_rows: usize) {
         values_path.display(),
         outside.join("\n")
     );
-    // Tier 1, on the pinning CPU's feature set: the bits.
-    let pinned: Pins = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
-    if pinned.cpu != found.cpu {
+    // Tier 1, on a CPU with pins: the bits.
+    let Some(set) = pinned.sets.iter().find(|set| set.cpu == found.cpu) else {
+        let cpus: Vec<&str> = pinned.sets.iter().map(|set| set.cpu.as_str()).collect();
         eprintln!(
-            "bits NOT COMPARABLE: the smoke checksums in {} were pinned on a CPU with features\n  {}\n\
+            "bits NOT COMPARABLE: the smoke checksums in {} were pinned on CPUs with features\n  {}\n\
              and this CPU has\n  {}\nburn selects SIMD kernels from these features, so the bits \
              differ by design. The value pins ({}) were compared and passed; the run-to-run, \
              thread-count and resume tests still apply.",
             path.display(),
-            pinned.cpu,
+            cpus.join("\n  "),
             found.cpu,
             values_path.display()
         );
         return;
-    }
+    };
     let differing: Vec<&String> =
-        found.rows.keys().filter(|id| pinned.rows.get(*id) != found.rows.get(*id)).collect();
+        found.rows.keys().filter(|id| set.rows.get(*id) != found.rows.get(*id)).collect();
     assert!(
         differing.is_empty(),
-        "rows whose smoke checksums changed: {differing:?}\nfound: {}",
+        "rows whose smoke checksums changed on this CPU: {differing:?}\nfound: {}",
         serde_json::to_string_pretty(&found).unwrap()
     );
 }
@@ -170,7 +218,12 @@ fn table_3s_resnet_18_row_is_m3() {
             .join(format!("snapshots/train_smoke_checksums_table{table}.json"));
         serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
     };
-    let (m3, resnet18) = (&read(2).rows["M3"], &read(3).rows["ResNet-18"]);
-    // Same settings and seed: same weights and predictions; metrics.json names the row.
-    assert_eq!(m3[..2], resnet18[..2]);
+    let (table2, table3) = (read(2), read(3));
+    assert_eq!(table2.sets.len(), table3.sets.len(), "both tables pinned on the same CPUs");
+    for (two, three) in table2.sets.iter().zip(&table3.sets) {
+        assert_eq!(two.cpu, three.cpu);
+        let (m3, resnet18) = (&two.rows["M3"], &three.rows["ResNet-18"]);
+        // Same settings and seed: same weights and predictions; metrics.json names the row.
+        assert_eq!(m3[..2], resnet18[..2], "on {}", two.cpu);
+    }
 }
