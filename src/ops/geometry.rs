@@ -9,7 +9,7 @@
 //! tests rely on it).
 
 use burn::tensor::ops::{GridSampleOptions, GridSamplePaddingMode, InterpolateMode};
-use burn::tensor::{DType, Device, Tensor, TensorData};
+use burn::tensor::{Bool, DType, Device, Tensor, TensorData};
 
 /// Added to the rotation angle before dividing the axis by it (monodepth2).
 pub const AXIS_EPS: f32 = 1e-7;
@@ -376,6 +376,43 @@ fn normalise(cam: Tensor<3>, b: usize, height: usize, width: usize) -> (Tensor<4
     let grid = Tensor::cat(vec![x, y], 1).sub_scalar(0.5).mul_scalar(2.0);
     let grid = grid.reshape([b, 2, height, width]).permute([0, 2, 3, 1]);
     (grid, z.reshape([b, 1, height, width]))
+}
+
+/// Which projections land inside the source image with positive depth: the validity mask of
+/// the depth-consistency test and the depth-error weight.
+///
+/// # Formula
+/// ```text
+/// valid = -1 <= gx < 1  and  -1 <= gy < 1  and  z > 0
+/// ```
+/// With aligned corners, `[-1, 1)` is the pixel range `[0, W - 1)`: left and top inclusive,
+/// right and bottom exclusive. A NaN coordinate or depth is invalid.
+///
+/// # Shapes
+/// `grid`: `[B,H,W,2]` (x first, as [`project_points`] returns it); `z`: `[B,1,H,W]`; returns
+/// `[B,1,H,W]`.
+///
+/// # Panics
+/// If the grid's last dim is not 2 or `z` is not `[B,1,H,W]` for the grid's B, H, W.
+///
+/// # Reference
+/// depth_and_motion_learning / WILD `consistency_losses.py`, conditions (a) and (b) of the
+/// depth-consistency mask (reference-semantics.md 3.2).
+///
+/// # Difference
+/// None.
+pub fn projection_validity(grid: Tensor<4>, z: Tensor<4>) -> Tensor<4, Bool> {
+    let [b, h, w, two] = grid.dims();
+    assert!(two == 2, "projection_validity: `grid` must be [B,H,W,2], found {:?}", grid.dims());
+    assert!(
+        z.dims() == [b, 1, h, w],
+        "projection_validity: `z` must be [{b},1,{h},{w}] (from `grid` of shape {:?}), found {:?}",
+        grid.dims(),
+        z.dims()
+    );
+    let coord = |i: usize| grid.clone().narrow(3, i, 1).reshape([b, 1, h, w]);
+    let inside = |g: Tensor<4>| g.clone().greater_equal_elem(-1.0).bool_and(g.lower_elem(1.0));
+    inside(coord(0)).bool_and(inside(coord(1))).bool_and(z.greater_elem(0.0))
 }
 
 /// Bilinear sampling of `image` at normalised coordinates.

@@ -266,6 +266,43 @@ pub fn motion_smoothness(motion: Tensor<4>, boundary: Boundary) -> Tensor<1> {
     mean_all(magnitude)
 }
 
+/// The epsilon under the square root of [`normalize_motion_field`]'s RMS.
+pub const MOTION_NORMALIZE_EPS: f32 = 1e-12;
+
+/// A residual motion field divided by the RMS of the whole field (residual plus the camera's
+/// translation), times sqrt 3: the input of the motion regularisers.
+///
+/// # Formula
+/// ```text
+/// total  = residual + background                       (background broadcast over H, W)
+/// rms[n] = mean_{c,y,x} total[n,c,y,x]^2               (per batch element)
+/// out    = residual / sqrt(3 rms + 1e-12)
+/// ```
+///
+/// # Shapes
+/// `residual`: `[N,3,H,W]`; `background`: `[N,3,1,1]` (the pose's translation); returns
+/// `[N,3,H,W]`.
+///
+/// # Panics
+/// If `residual` does not have three channels or `background` is not `[N,3,1,1]`.
+///
+/// # Reference
+/// depth_and_motion_learning `regularizers.py normalize_motion_map` applied to the residual
+/// field (reference-semantics.md 4.3.6).
+///
+/// # Difference
+/// NCHW instead of NHWC; the means are over the same axes. No stop-gradient on the RMS
+/// (reference-semantics.md 4.3.6 names none).
+pub fn normalize_motion_field(residual: Tensor<4>, background: Tensor<4>) -> Tensor<4> {
+    let function = "normalize_motion_field";
+    check::channels(function, "residual", &residual, 3);
+    let n = residual.dims()[0];
+    check::exact_shape(function, "background", &background, [n, 3, 1, 1], ("residual", &residual));
+    let total = residual.clone() + background;
+    let rms = total.powi_scalar(2).mean_dim(1).mean_dim(2).mean_dim(3);
+    residual / rms.mul_scalar(3.0).add_scalar(MOTION_NORMALIZE_EPS).sqrt()
+}
+
 /// The first minimum over dim 1 and its index (as a float), channel by channel.
 fn first_min(x: Tensor<4>) -> (Tensor<4>, Tensor<4>) {
     let channels = x.dims()[1];

@@ -9,7 +9,9 @@
 mod check;
 pub mod depth_repr;
 pub mod geometry;
+pub mod illumination;
 pub mod masks;
 pub mod metrics;
 pub mod photometric;
 pub mod reduce;
+pub mod sources;
