@@ -26,10 +26,11 @@ use monodepth_repro::host::HostTensor;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::data::prepare_data;
 use monodepth_repro::train::evaluate::{predict, run_metrics, test_set};
-use monodepth_repro::train::loss::{Oracle, StepFrames, step_loss_with};
+use monodepth_repro::train::loss::loss;
 use monodepth_repro::train::model::Model;
 use monodepth_repro::train::oracle::{GroundTruth, OracleParts};
 use monodepth_repro::train::rows::find_rows;
+use monodepth_repro::train::step::{Oracle, StepFrames, forward};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
 fn main() -> Result<()> {
@@ -74,10 +75,11 @@ fn main() -> Result<()> {
             None => Oracle::default(),
         };
         let frames = StepFrames { color: batch.color.clone(), color_aug: batch.color_aug.clone() };
-        let terms = step_loss_with(&model, &config, &frames, step, &oracle)?;
+        let outputs = forward(&model, &config.plan, &frames, step, &oracle)?;
+        let terms = loss(&config.plan, &outputs, &frames, config.seed, step)?;
         if step % 10 == 0 {
             let values: Vec<String> = terms
-                .terms
+                .named()
                 .iter()
                 .map(|(n, t)| format!("{n} {:.4e}", t.clone().into_scalar::<f32>()))
                 .collect();

@@ -13,8 +13,8 @@
 //! missing); `--resume` is implied, so an interrupted variant continues.
 
 use anyhow::{Context, Result, bail};
-use monodepth_repro::experiment::Representation;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::train::plan::{DepthRange, DepthRepresentation};
 use monodepth_repro::train::rows::find_rows;
 use monodepth_repro::train::run::{Checkpoints, RunOptions, RunStatus, run_row_in};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
@@ -27,20 +27,25 @@ fn main() -> Result<()> {
     };
     let row = find_rows(std::slice::from_ref(row))?.remove(0);
     let mut config = TrainConfig::resolve(&row, TrainProfile::Mini, DEFAULT_RUN_SEED)?;
-    if config.settings.representation == Representation::ScaledDisparity {
-        bail!("row {} uses scaled disparity, bounded by construction: no clamp to change", row.id);
-    }
     let max = 100.0;
-    config.loss.depth_clamp = match variant.split_once('=') {
+    let clamp = match variant.split_once('=') {
         Some(("depth-clamp", min)) => {
             let min: f64 = min.parse().with_context(|| format!("MIN in {variant}"))?;
             if !(min > 0.0 && min < max) {
                 bail!("expected 0 < MIN < {max}, found {min}");
             }
-            Some((min, max))
+            Some(DepthRange { min, max })
         }
         None if variant == "no-depth-clamp" => None,
         _ => bail!("expected depth-clamp=MIN or no-depth-clamp, found {variant}"),
+    };
+    config.plan.representation = match config.plan.representation {
+        DepthRepresentation::Disparity { .. } => DepthRepresentation::Disparity { clamp },
+        DepthRepresentation::Softplus { .. } => DepthRepresentation::Softplus { clamp },
+        DepthRepresentation::ScaledDisparity { .. } => bail!(
+            "row {} uses scaled disparity, bounded by construction: no clamp to change",
+            row.id
+        ),
     };
     let runs_dir = PathBuf::from("runs");
     let dir = runs_dir.join(format!("mini-variant-{variant}")).join(&config.row);

@@ -6,9 +6,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::profile::{DEFAULT_SEED, Profile};
 use crate::error::{Error, Result};
-use crate::experiment::{DepthEncoder, ExperimentRow, Occlusion, Representation, TableRow};
-use crate::nn::{BrightnessHead, DepthHead, EncoderConfig, EncoderKind, UncertaintyChannel};
-use crate::ops::geometry::CornerAlignment;
+use crate::experiment::{DepthEncoder, Representation, TableRow};
+use crate::nn::{EncoderConfig, EncoderKind};
+use crate::train::config_file::ConfigFile;
+use crate::train::plan::{LossPlan, MotionTerm};
 
 /// The default run seed (parameter initialisation, data order, augmentation, tie noise).
 pub const DEFAULT_RUN_SEED: u64 = 2021;
@@ -112,46 +113,6 @@ pub struct UncertaintyConfig {
     pub offset: f64,
 }
 
-/// Every constant of the loss.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LossConfig {
-    /// Output scales (monodepth2: 4), each upsampled to full resolution.
-    pub scales: usize,
-    /// Weight of the SSIM (or DW-SSIM) term; L1 gets `1 - ssim_weight` (0.85).
-    pub ssim_weight: f64,
-    /// Edge-aware smoothness weight before the `1 / 2^s` factor (1e-3).
-    pub smoothness_weight: f64,
-    /// Scaled-disparity bounds (0.1, 100).
-    pub min_depth: f64,
-    /// Scaled-disparity bounds (0.1, 100).
-    pub max_depth: f64,
-    /// Depth bounds `(min, max)` of the representation's output in training and evaluation:
-    /// plain disparity's sigmoid is clamped to `[1/max, 1/min]` = `[0.01, 10]` (harness
-    /// choice, the scaled-disparity bounds 0.1 and 100); `None` for scaled disparity (bounded
-    /// by construction) and for softplus, whose depth is used as predicted, like RMD's
-    /// (REPRODUCING.md, difference 29: a clamp at 0.1 has zero gradient below it and
-    /// collapsed the uncertainty rows to constant depth).
-    pub depth_clamp: Option<(f64, f64)>,
-    /// Weight of the inverse depth variance (1e-6 for disparity and softplus; `None`: off).
-    pub variance_weight: Option<f64>,
-    /// Weight of `sum_f (a_f - 1)^2 + b_f^2` inside the smoothness weight (D3VO: 1e-2).
-    pub brightness_weight: Option<f64>,
-    /// Depth-error weighted SSIM constants `(c2, weight_epsilon)` (9e-6, 0.01); `None`: SSIM.
-    pub dw_ssim: Option<(f64, f64)>,
-    /// Uncertainty form; `None`: off.
-    pub uncertainty: Option<UncertaintyConfig>,
-    /// Std of the auto-mask tie noise on the identity errors (1e-5); `None`: no auto-mask.
-    pub auto_mask_noise: Option<f64>,
-    /// Added to the error of a source the depth-consistency mask rejects before the minimum
-    /// over sources (rows with both MR and DC).
-    pub occluded_penalty: f64,
-    /// Motion map; `None`: off.
-    pub motion: Option<MotionConfig>,
-    /// Grid-sampling convention of the warp.
-    pub alignment: CornerAlignment,
-}
-
 /// Where the pose net's weights start.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
@@ -169,14 +130,14 @@ pub enum PoseInit {
     },
 }
 
-/// The complete configuration of one run.
+/// The complete configuration of one run. Written as `config.json` in the layout of
+/// [`crate::train::config_file::ConfigFile`] (the paper's switches, the network heads and the
+/// loss constants), read back through it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(into = "ConfigFile", try_from = "ConfigFile")]
 pub struct TrainConfig {
     /// The paper's row id.
     pub row: String,
-    /// The row's settings in the paper's vocabulary.
-    pub settings: ExperimentRow,
     /// The profile.
     pub profile: TrainProfile,
     /// The run seed.
@@ -200,20 +161,13 @@ pub struct TrainConfig {
     /// Batch norm momentum of an EfficientNet encoder when it is not efficientnet_pytorch's
     /// 0.01: 0.1 on the mini profile (difference 43); absent otherwise, and for ResNets (whose
     /// batch norms use PyTorch's 0.1 on every profile).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub efficientnet_bn_momentum: Option<f64>,
-    /// The depth decoder's output activation.
-    pub depth_head: DepthHead,
-    /// The decoder's uncertainty channel.
-    pub uncertainty_channel: UncertaintyChannel,
-    /// The pose net's brightness head.
-    pub brightness_head: BrightnessHead,
     /// Where the pose net's weights start (the depth net always starts from its seed).
     pub pose_init: PoseInit,
     /// Adam and the schedule.
     pub optimizer: OptimizerConfig,
-    /// The loss.
-    pub loss: LossConfig,
+    /// The loss, one typed value per paper axis; it also decides the networks' heads.
+    pub plan: LossPlan,
 }
 
 /// The folder of a group of runs under `runs/` and `results/`: the profile's name, with
@@ -236,7 +190,7 @@ impl TrainConfig {
     /// Resolves `row` under `profile` with run seed `seed`.
     ///
     /// # Errors
-    /// If the row's settings are impossible ([`ExperimentRow::validate`]).
+    /// If the row's settings are impossible ([`crate::experiment::ExperimentRow::validate`]).
     pub fn resolve(row: &TableRow, profile: TrainProfile, seed: u64) -> Result<TrainConfig> {
         let s = row.settings;
         s.validate().map_err(|message| Error::invalid(format!("row {}", row.id), message))?;
@@ -278,40 +232,8 @@ impl TrainConfig {
             TrainProfile::Full => Some(3317 * 14),
             _ => None,
         };
-        let motion = s.motion_map.then(|| {
-            let (start_step, full_step) = motion_window(profile, steps);
-            MotionConfig {
-                start_step,
-                full_step,
-                sparsity_weight: MOTION_SPARSITY_WEIGHT,
-                smoothness_weight: MOTION_SMOOTHNESS_WEIGHT,
-            }
-        });
-        let loss = LossConfig {
-            scales: 4,
-            ssim_weight: 0.85,
-            smoothness_weight: 1e-3,
-            min_depth: 0.1,
-            max_depth: 100.0,
-            depth_clamp: match s.representation {
-                Representation::Disparity => Some((0.1, 100.0)),
-                Representation::ScaledDisparity | Representation::Softplus => None,
-            },
-            variance_weight: match s.representation {
-                Representation::Disparity | Representation::Softplus => Some(1e-6),
-                Representation::ScaledDisparity => None,
-            },
-            brightness_weight: s.brightness_transform.then_some(1e-2),
-            dw_ssim: s.dw_ssim.then_some((9e-6, 0.01)),
-            uncertainty: s.uncertainty.then_some(UncertaintyConfig { scale: 10.0, offset: 0.1 }),
-            auto_mask_noise: s.auto_mask.then_some(1e-5),
-            occluded_penalty: OCCLUDED_PENALTY,
-            motion,
-            alignment: CornerAlignment::Aligned,
-        };
         Ok(TrainConfig {
             row: row.id.clone(),
-            settings: s,
             profile,
             seed,
             data,
@@ -328,20 +250,6 @@ impl TrainConfig {
                 }
                 _ => None,
             },
-            depth_head: match s.representation {
-                Representation::Softplus => DepthHead::Raw,
-                Representation::Disparity | Representation::ScaledDisparity => DepthHead::Sigmoid,
-            },
-            uncertainty_channel: if s.uncertainty {
-                UncertaintyChannel::Sigmoid
-            } else {
-                UncertaintyChannel::Absent
-            },
-            brightness_head: if s.brightness_transform {
-                BrightnessHead::Affine
-            } else {
-                BrightnessHead::Absent
-            },
             pose_init: match profile {
                 TrainProfile::Mini => PoseInit::WarmUp {
                     row: warmup_row(s.representation).to_string(),
@@ -356,7 +264,7 @@ impl TrainConfig {
                 lr_drop_step,
                 lr_drop_factor: 0.1,
             },
-            loss,
+            plan: LossPlan::resolve(&s, motion_window(profile, steps)),
         })
     }
 
@@ -375,7 +283,7 @@ impl TrainConfig {
     /// schedule keeps its shares of training: off for the first half, full from 3/4).
     pub fn with_steps(mut self, steps: u64) -> TrainConfig {
         self.steps = steps.max(1);
-        if let Some(motion) = self.loss.motion.as_mut() {
+        if let MotionTerm::On(motion) = &mut self.plan.motion {
             (motion.start_step, motion.full_step) = motion_window(self.profile, self.steps);
         }
         self
@@ -394,19 +302,6 @@ impl TrainConfig {
             TrainProfile::Mini => MINI_STEPS,
             TrainProfile::Full => 3317 * 20,
         }
-    }
-
-    /// Whether the row's occlusion handling includes the depth-consistency mask (DC, M+D).
-    pub fn uses_depth_consistency(&self) -> bool {
-        matches!(self.settings.occlusion, Occlusion::DepthConsistency | Occlusion::Both)
-    }
-
-    /// Whether the depth net must also predict the source frames' depth at `step`: depth
-    /// consistency and DW-SSIM always need it, the motion net once its ramp has started.
-    pub fn needs_source_depth(&self, step: u64) -> bool {
-        self.uses_depth_consistency()
-            || self.settings.dw_ssim
-            || self.loss.motion.is_some_and(|m| m.ramp(step) > 0.0)
     }
 }
 

@@ -16,8 +16,8 @@ use crate::eval::{EvalConfig, evaluate};
 use crate::host::HostTensor;
 use crate::ops::metrics::DepthErrors;
 use crate::train::config::TrainConfig;
-use crate::train::loss::representation_depth;
 use crate::train::model::Model;
+use crate::train::step::representation_depth;
 
 /// What `metrics.json` holds (deterministic: no times, no paths).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -92,7 +92,8 @@ pub fn predict(
     for chunk in indices.chunks(config.eval_batch_size) {
         let batch = test.batch(chunk, config.seed, 0, AugmentMode::Off, device)?;
         let out = model.depth(batch.color[0].clone())?;
-        let depth: Tensor<4> = representation_depth(config, out.depth[0].clone());
+        let depth: Tensor<4> =
+            representation_depth(&config.plan.representation, out.depth[0].clone());
         let disp = HostTensor::from_tensor(depth.recip());
         let (h, w) = (disp.shape[2], disp.shape[3]);
         for i in 0..chunk.len() {

@@ -1,12 +1,10 @@
-//! The loss of one training step, composed from the pure functions of [`crate::ops`]
-//! (monodepth2-style, reference-semantics.md 3.1, with the paper's variants per row).
+//! The loss of one training step: a short composition of one function per paper axis, each
+//! a function of the networks' predictions ([`StepOutputs`]), the frames and the row's
+//! [`LossPlan`] (monodepth2-style, reference-semantics.md 3.1, with the paper's variants).
 //!
 //! # Composition
 //! ```text
-//! frames (-1, 0, +1); depth net on frame 0 (and on -1, +1 when DC, DW-SSIM or the running
-//! motion net need source depth); pose net on (-1, 0) inverted and (0, +1)
-//! per scale s in 0..4, every map upsampled (bilinear, half-pixel) to full resolution:
-//!   D_s        = repr(upsample(out_s))                       (the row's representation)
+//! per scale s in 0..4, every map at full resolution (see crate::train::step):
 //!   warp_f     = sample(I_f, project(K, T_f, backproject(D_s)) + motion_f)   border padding
 //!   warp_f     = a_f warp_f + b_f                              (brightness rows)
 //!   pe_f       = 0.85 SSIM(warp_f, I_0) + 0.15 L1              (DW-SSIM rows: DW-SSIM)
@@ -21,413 +19,345 @@
 //! ```
 //! Every choice the paper leaves open is listed in REPRODUCING.md (differences).
 
-use burn::tensor::module::{avg_pool2d, interpolate};
-use burn::tensor::ops::{AvgPoolOptions, InterpolateMode, InterpolateOptions};
-use burn::tensor::{Bool, Device, Tensor, TensorData};
+use burn::tensor::module::avg_pool2d;
+use burn::tensor::ops::AvgPoolOptions;
+use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::determinism::{rng, standard_normal};
-use crate::error::Result;
-use crate::experiment::{Occlusion, Representation};
-use crate::ops::depth_repr::{
-    depth_variance_loss, disparity_to_depth, scaled_disparity_to_depth, softplus_depth,
-};
+use crate::error::{Error, Result};
+use crate::ops::depth_repr::depth_variance_loss;
 use crate::ops::geometry::{
-    Padding, backproject_depth, bilinear_sample, kitti_intrinsics, project_points,
-    transform_points, transformation_from_parameters,
+    Padding, backproject_depth, bilinear_sample, project_points, projection_validity,
+    transform_points,
 };
+use crate::ops::illumination::{brightness_regularizer, dw_photometric_error};
 use crate::ops::masks::{
     Boundary, auto_mask, depth_consistency_mask, min_reprojection, motion_smoothness,
-    sqrt_sparsity, uncertainty_loss,
+    normalize_motion_field, sqrt_sparsity, uncertainty_loss,
 };
 use crate::ops::photometric::{
     PhotometricMix, brightness_affine, depth_error_weight, edge_aware_smoothness, mean_normalize,
-    photometric_error, weighted_ssim,
+    photometric_error,
 };
 use crate::ops::reduce::{mean_all, sum_all};
+use crate::ops::sources::{consistency_masked_mean, penalized_min_reprojection};
 use crate::train::config::TrainConfig;
 use crate::train::model::Model;
+use crate::train::plan::{
+    AutoMasking, BrightnessTerm, LossPlan, MotionTerm, OcclusionHandling, PhotometricTerm,
+    UncertaintyTerm,
+};
+pub use crate::train::step::{Oracle, StepFrames};
+use crate::train::step::{ScaleOutputs, SourceOutputs, StepOutputs, forward, intrinsics};
 
-/// The frames of a step: index 0, 1, 2 = frames -1, 0, +1, each `[B, 3, H, W]` in [0, 1].
+/// The two regularisers of the motion field.
 #[derive(Debug, Clone)]
-pub struct StepFrames {
-    /// Un-jittered frames (the losses).
-    pub color: Vec<Tensor<4>>,
-    /// Jittered frames (the networks' inputs).
-    pub color_aug: Vec<Tensor<4>>,
+pub struct MotionTerms {
+    /// Weighted L1/2 sparsity of the normalised residual field.
+    pub sparsity: Tensor<1>,
+    /// Weighted group smoothness of the normalised residual field.
+    pub smoothness: Tensor<1>,
 }
 
-/// The named terms of a step's loss, in a fixed order per row; their sum is the loss.
+/// The terms of a step's loss, each a one-element tensor; their sum is the loss. The loss
+/// CSV's columns are [`LossTerms::names`], the names of the fields a plan fills.
 #[derive(Debug, Clone)]
 pub struct LossTerms {
-    /// `(name, one-element value)`.
-    pub terms: Vec<(&'static str, Tensor<1>)>,
+    /// The photometric term, averaged over the scales.
+    pub photometric: Tensor<1>,
+    /// The edge-aware smoothness, averaged over the scales.
+    pub smoothness: Tensor<1>,
+    /// The brightness regulariser, averaged over the scales (brightness rows).
+    pub brightness: Option<Tensor<1>>,
+    /// The depth variance loss (disparity and softplus rows).
+    pub variance: Option<Tensor<1>>,
+    /// The motion regularisers (motion rows; zero before the motion map starts).
+    pub motion: Option<MotionTerms>,
 }
 
 impl LossTerms {
-    /// The sum of the terms.
-    pub fn total(&self) -> Tensor<1> {
-        self.terms.iter().map(|(_, t)| t.clone()).reduce(|a, b| a + b).expect("a loss term")
+    /// `(name, value)` of every term present, in the CSV's order.
+    pub fn named(&self) -> Vec<(&'static str, Tensor<1>)> {
+        let mut terms = vec![("photometric", self.photometric.clone())];
+        terms.push(("smoothness", self.smoothness.clone()));
+        terms.extend(self.brightness.clone().map(|t| ("brightness", t)));
+        terms.extend(self.variance.clone().map(|t| ("variance", t)));
+        if let Some(motion) = &self.motion {
+            terms.push(("motion_sparsity", motion.sparsity.clone()));
+            terms.push(("motion_smoothness", motion.smoothness.clone()));
+        }
+        terms
     }
 
-    /// The term names of `config`'s rows, in order (the loss CSV's columns).
-    pub fn names(config: &TrainConfig) -> Vec<&'static str> {
+    /// The sum of the terms, in [`LossTerms::named`] order.
+    pub fn total(&self) -> Tensor<1> {
+        self.named().into_iter().map(|(_, t)| t).reduce(|a, b| a + b).expect("a loss term")
+    }
+
+    /// The names of the terms a step under `plan` has, in order (the loss CSV's columns).
+    pub fn names(plan: &LossPlan) -> Vec<&'static str> {
         let mut names = vec!["photometric", "smoothness"];
-        if config.loss.brightness_weight.is_some() {
+        if matches!(plan.brightness, BrightnessTerm::Affine { .. }) {
             names.push("brightness");
         }
-        if config.loss.variance_weight.is_some() {
+        if plan.regularisers.variance_weight.is_some() {
             names.push("variance");
         }
-        if config.loss.motion.is_some() {
+        if matches!(plan.motion, MotionTerm::On(_)) {
             names.extend(["motion_sparsity", "motion_smoothness"]);
         }
         names
     }
 }
 
-/// Per-frame full-resolution depth and native-scale outputs of one scale.
-struct ScaleOutputs {
-    /// Depth of each predicted frame (index into the step's frames), full resolution.
-    depth: [Option<Tensor<4>>; 3],
-    /// The target's disparity-like map at the native scale (smoothness).
-    disparity: Tensor<4>,
-    /// The target's `Sigma` at full resolution (uncertainty rows).
-    sigma: Option<Tensor<4>>,
-}
-
-/// One source frame's pose (and brightness) relative to the target.
-struct SourcePose {
-    transform: Tensor<3>,
-    brightness: Option<(Tensor<4>, Tensor<4>)>,
-}
-
-/// Exact ground truth put in place of a network's prediction: a diagnostic on the synthetic
-/// data (does one half of the model learn when the other half is exact?). Built by
-/// [`crate::train::oracle::GroundTruth`]; never used by `reproduce`.
-#[derive(Debug, Clone, Default)]
-pub struct Oracle {
-    /// Target-to-source transforms of sources -1 and +1, `[B, 4, 4]` each, used instead of
-    /// the pose net's (whose outputs, brightness included, are otherwise kept).
-    pub poses: Option<[Tensor<3>; 2]>,
-    /// Target depth `[B, 1, H, W]`, used for warping at every scale instead of the depth
-    /// net's (smoothness and the other regularisers still see the network's output).
-    pub depth: Option<Tensor<4>>,
-}
-
-/// The loss of `model` on `frames` at optimiser step `step`.
+/// The loss of `model` on `frames` at optimiser step `step`: [`forward`], then [`loss`].
 ///
 /// # Errors
-/// If the frames' shapes are not valid network inputs.
+/// If the frames' shapes are not valid network inputs or the model was built for another
+/// plan.
 pub fn step_loss(
     model: &Model,
     config: &TrainConfig,
     frames: &StepFrames,
     step: u64,
 ) -> Result<LossTerms> {
-    step_loss_with(model, config, frames, step, &Oracle::default())
+    let outputs = forward(model, &config.plan, frames, step, &Oracle::default())?;
+    loss(&config.plan, &outputs, frames, config.seed, step)
 }
 
-/// [`step_loss`] with the parts of `oracle` that are set replacing the networks' predictions.
+/// The loss of the predictions `outputs` on `frames` under `plan` at optimiser step `step` of
+/// a run with seed `seed` (the auto-mask's tie noise).
 ///
 /// # Errors
-/// If the frames' shapes are not valid network inputs.
-pub fn step_loss_with(
-    model: &Model,
-    config: &TrainConfig,
+/// If `outputs` lack a prediction the plan needs (or hold one it does not).
+pub fn loss(
+    plan: &LossPlan,
+    outputs: &StepOutputs,
     frames: &StepFrames,
+    seed: u64,
     step: u64,
-    oracle: &Oracle,
 ) -> Result<LossTerms> {
-    let loss = &config.loss;
     let target = frames.color[1].clone();
     let [b, _, h, w] = target.dims();
     let device = target.device();
     let (k, inv_k) = intrinsics(b, w, h, &device);
-    let predicted: Vec<usize> =
-        if config.needs_source_depth(step) { vec![0, 1, 2] } else { vec![1] };
-    let mut scales = depth_outputs(model, config, frames, &predicted, (h, w))?;
-    if let Some(depth) = &oracle.depth {
-        for scale in &mut scales {
-            scale.depth[1] = Some(depth.clone());
-        }
-    }
-    let (mut poses, brightness_penalty) = source_poses(model, frames, b)?;
-    if let Some(transforms) = &oracle.poses {
-        for (pose, transform) in poses.iter_mut().zip(transforms) {
-            pose.transform = transform.clone();
-        }
-    }
-
-    let mut names_terms = Vec::new();
-    let mut motion_terms = None;
-    let mut motion: [Option<Tensor<3>>; 2] = [None, None];
-    if let (Some(schedule), Some(net)) = (loss.motion, model.motion.as_ref()) {
-        let ramp = schedule.ramp(step);
-        let zero = || Tensor::<1>::zeros([1], &device);
-        if ramp > 0.0 {
-            let depth = |f: usize| scales[0].depth[f].clone().expect("source depth").detach();
-            let out = net.forward(
-                Tensor::cat(vec![frames.color_aug[1].clone(), frames.color_aug[1].clone()], 0),
-                Tensor::cat(vec![depth(1), depth(1)], 0),
-                Tensor::cat(vec![frames.color_aug[0].clone(), frames.color_aug[2].clone()], 0),
-                Tensor::cat(vec![depth(0), depth(2)], 0),
-            )?;
-            let residual = out.residual_translation.mul_scalar(ramp);
-            let background = Tensor::cat(
-                poses.iter().map(|p| p.transform.clone().slice([0..b, 0..3, 3..4])).collect(),
-                0,
-            )
-            .reshape([2 * b, 3, 1, 1]);
-            let total = residual.clone() + background;
-            let rms = total.powi_scalar(2).mean_dim(1).mean_dim(2).mean_dim(3);
-            let normalised = residual.clone() / rms.mul_scalar(3.0).add_scalar(1e-12).sqrt();
-            motion_terms = Some((
-                sqrt_sparsity(normalised.clone()).mul_scalar(schedule.sparsity_weight),
-                motion_smoothness(normalised, Boundary::Crop)
-                    .mul_scalar(schedule.smoothness_weight),
-            ));
-            for (j, slot) in motion.iter_mut().enumerate() {
-                *slot = Some(residual.clone().narrow(0, j * b, b).reshape([b, 3, h * w]));
-            }
-        } else {
-            motion_terms = Some((zero(), zero()));
-        }
-    }
-
-    let identity = loss.auto_mask_noise.map(|_| {
-        let mix = PhotometricMix::SsimAndL1 { alpha: loss.ssim_weight };
-        Tensor::cat(
-            vec![
-                photometric_error(frames.color[0].clone(), target.clone(), mix),
-                photometric_error(frames.color[2].clone(), target.clone(), mix),
-            ],
-            1,
-        )
-    });
-
-    let consistency = config.uses_depth_consistency();
-    let needs_geometry = loss.dw_ssim.is_some() || consistency;
+    let (motion, fields) = motion_terms(plan, outputs, step, &device)?;
+    let identity = identity_errors(plan, frames);
+    let penalty = brightness_penalty(plan, &outputs.sources)?;
     let mut photometric = Vec::new();
     let mut smoothness = Vec::new();
     let mut brightness = Vec::new();
-    for (s, scale) in scales.iter().enumerate() {
-        let depth = scale.depth[1].clone().expect("target depth");
+    for (s, scale) in outputs.scales.iter().enumerate() {
+        let depth = scale.depth[1].clone().ok_or_else(|| missing("the target's depth"))?;
         let cam_points = backproject_depth(depth, inv_k.clone());
         let mut errors = Vec::new();
         let mut consistent = Vec::new();
-        for (j, (pose, f)) in poses.iter().zip([0usize, 2]).enumerate() {
+        for (j, (source, f)) in outputs.sources.iter().zip([0usize, 2]).enumerate() {
             let points =
-                transform_points(cam_points.clone(), pose.transform.clone(), motion[j].clone());
-            let (grid, z) = project_points(points, k.clone(), h, w);
-            let mut warped = bilinear_sample(
-                frames.color[f].clone(),
-                grid.clone(),
-                loss.alignment,
-                Padding::Border,
-            );
-            if let Some((a, b_offset)) = &pose.brightness {
-                warped = brightness_affine(warped, a.clone(), b_offset.clone());
-            }
-            let geometry = needs_geometry.then(|| {
-                let source_depth = scale.depth[f].clone().expect("source depth");
-                let sampled =
-                    bilinear_sample(source_depth, grid.clone(), loss.alignment, Padding::Border);
-                (sampled, in_bounds(grid, z.clone()))
-            });
-            let error = match (loss.dw_ssim, &geometry) {
-                (Some((c2, epsilon)), Some((sampled, valid))) => {
-                    let weight =
-                        depth_error_weight(z.clone(), sampled.clone(), valid.clone().float());
-                    dw_photometric(warped, target.clone(), weight, c2, epsilon, loss.ssim_weight)
-                }
-                _ => photometric_error(
-                    warped,
-                    target.clone(),
-                    PhotometricMix::SsimAndL1 { alpha: loss.ssim_weight },
-                ),
-            };
+                transform_points(cam_points.clone(), source.transform.clone(), fields[j].clone());
+            let (error, kept) = source_error(plan, frames, scale, source, f, points, &k)?;
             errors.push(error);
-            if consistency {
-                let (sampled, valid) = geometry.clone().expect("geometry for depth consistency");
-                consistent.push(depth_consistency_mask(z, sampled, valid));
-            }
+            consistent.extend(kept);
         }
-        let errors = Tensor::cat(errors, 1);
-        let (mut reduced, counted) = match config.settings.occlusion {
-            Occlusion::None => (errors.mean_dim(1), None),
-            Occlusion::MinReprojection => (min_reprojection(errors).0, None),
-            Occlusion::DepthConsistency => {
-                let mask = Tensor::cat(consistent, 1);
-                let count = mask.clone().sum_dim(1);
-                let mean = (errors * mask).sum_dim(1) / count.clone().clamp_min(1.0);
-                (mean, Some(count.greater_elem(0.0).float()))
+        let (reduced, counted) = reduce_sources(plan.occlusion, Tensor::cat(errors, 1), consistent);
+        let reduced = match (plan.auto_mask, identity.as_ref()) {
+            (AutoMasking::On { tie_noise_std }, Some(identity)) => {
+                let noise = tie_noise(seed, step, s, identity.dims(), tie_noise_std, &device);
+                let doubled = Tensor::cat(vec![reduced.clone(), reduced], 1);
+                auto_mask(doubled, identity.clone(), noise).0
             }
-            Occlusion::Both => {
-                let mask = Tensor::cat(consistent, 1);
-                let count = mask.clone().sum_dim(1);
-                let penalised =
-                    errors + mask.neg().add_scalar(1.0).mul_scalar(loss.occluded_penalty);
-                (min_reprojection(penalised).0, Some(count.greater_elem(0.0).float()))
-            }
+            _ => reduced,
         };
-        if let (Some(std), Some(identity)) = (loss.auto_mask_noise, identity.as_ref()) {
-            let noise = tie_noise(config.seed, step, s, identity.dims(), std, &device);
-            let doubled = Tensor::cat(vec![reduced.clone(), reduced], 1);
-            reduced = auto_mask(doubled, identity.clone(), noise).0;
-        }
-        if let (Some(form), Some(sigma)) = (loss.uncertainty, scale.sigma.clone()) {
-            let sigma = sigma.mul_scalar(form.scale).add_scalar(form.offset);
-            reduced = uncertainty_loss(reduced, sigma);
-        }
+        let reduced = match plan.uncertainty {
+            UncertaintyTerm::On(form) => {
+                let sigma = scale.sigma.clone().ok_or_else(|| missing("the uncertainty map"))?;
+                uncertainty_loss(reduced, sigma.mul_scalar(form.scale).add_scalar(form.offset))
+            }
+            UncertaintyTerm::Off => reduced,
+        };
         photometric.push(match counted {
             None => mean_all(reduced),
             Some(weight) => sum_all(reduced * weight.clone()) / sum_all(weight).clamp_min(1.0),
         });
-        let factor = loss.smoothness_weight / f64::powi(2.0, s as i32);
+        let factor = plan.regularisers.smoothness_weight / f64::powi(2.0, s as i32);
         let image = downsample(target.clone(), s);
         smoothness.push(
             edge_aware_smoothness(mean_normalize(scale.disparity.clone()), image)
                 .mul_scalar(factor),
         );
-        if let (Some(weight), Some(penalty)) = (loss.brightness_weight, brightness_penalty.clone())
-        {
-            brightness.push(penalty.mul_scalar(factor * weight));
+        if let Some((penalty, weight)) = &penalty {
+            brightness.push(penalty.clone().mul_scalar(factor * weight));
         }
     }
-    let per_scale_mean = |terms: Vec<Tensor<1>>| {
-        let n = terms.len() as f64;
-        terms.into_iter().reduce(|a, b| a + b).expect("at least one scale").div_scalar(n)
+    let variance = plan.regularisers.variance_weight.map(|weight| {
+        let depths: Vec<Tensor<4>> = outputs.scales[0].depth.iter().flatten().cloned().collect();
+        depth_variance_loss(Tensor::cat(depths, 0)).mul_scalar(weight)
+    });
+    Ok(LossTerms {
+        photometric: per_scale_mean(photometric),
+        smoothness: per_scale_mean(smoothness),
+        brightness: (!brightness.is_empty()).then(|| per_scale_mean(brightness)),
+        variance,
+        motion,
+    })
+}
+
+fn missing(what: &str) -> Error {
+    Error::invalid(
+        "training step",
+        format!("the loss plan needs {what}, the predictions have none"),
+    )
+}
+
+fn per_scale_mean(terms: Vec<Tensor<1>>) -> Tensor<1> {
+    let n = terms.len() as f64;
+    terms.into_iter().reduce(|a, b| a + b).expect("at least one scale").div_scalar(n)
+}
+
+/// The motion regularisers (zero before the ramp starts) and each source's residual field
+/// `[B, 3, H*W]` for the warp.
+fn motion_terms(
+    plan: &LossPlan,
+    outputs: &StepOutputs,
+    step: u64,
+    device: &Device,
+) -> Result<(Option<MotionTerms>, [Option<Tensor<3>>; 2])> {
+    let schedule = match (plan.motion, &outputs.motion) {
+        (MotionTerm::Off, None) => return Ok((None, [None, None])),
+        (MotionTerm::Off, Some(_)) => {
+            return Err(Error::invalid(
+                "training step",
+                "the loss plan has no motion map, the predictions have a motion field",
+            ));
+        }
+        (MotionTerm::On(schedule), _) => schedule,
     };
-    names_terms.push(("photometric", per_scale_mean(photometric)));
-    names_terms.push(("smoothness", per_scale_mean(smoothness)));
-    if !brightness.is_empty() {
-        names_terms.push(("brightness", per_scale_mean(brightness)));
-    }
-    if let Some(weight) = loss.variance_weight {
-        let depths: Vec<Tensor<4>> = scales[0].depth.iter().flatten().cloned().collect();
-        names_terms
-            .push(("variance", depth_variance_loss(Tensor::cat(depths, 0)).mul_scalar(weight)));
-    }
-    if let Some((sparsity, smooth)) = motion_terms {
-        names_terms.push(("motion_sparsity", sparsity));
-        names_terms.push(("motion_smoothness", smooth));
-    }
-    Ok(LossTerms { terms: names_terms })
-}
-
-/// The depth net's outputs per scale for the frames in `predicted`.
-fn depth_outputs(
-    model: &Model,
-    config: &TrainConfig,
-    frames: &StepFrames,
-    predicted: &[usize],
-    (h, w): (usize, usize),
-) -> Result<Vec<ScaleOutputs>> {
-    let b = frames.color[1].dims()[0];
-    let input = Tensor::cat(predicted.iter().map(|&f| frames.color_aug[f].clone()).collect(), 0);
-    let out = model.depth(input)?;
-    let target_slot = predicted.iter().position(|&f| f == 1).expect("the target is predicted");
-    let mut scales = Vec::with_capacity(config.loss.scales);
-    for s in 0..config.loss.scales {
-        let native = out.depth[s].clone();
-        let up = upsample(native.clone(), h, w);
-        let depth_all = representation_depth(config, up);
-        let mut depth: [Option<Tensor<4>>; 3] = [None, None, None];
-        for (slot, &f) in predicted.iter().enumerate() {
-            depth[f] = Some(depth_all.clone().narrow(0, slot * b, b));
+    let Some(residual) = outputs.motion.clone() else {
+        if plan.motion_ramp(step) > 0.0 {
+            return Err(missing("the motion field"));
         }
-        let native_target = native.narrow(0, target_slot * b, b);
-        let disparity = match config.settings.representation {
-            Representation::Softplus => representation_depth(config, native_target).recip(),
-            Representation::Disparity | Representation::ScaledDisparity => native_target,
-        };
-        let sigma = out
-            .uncertainty
-            .as_ref()
-            .map(|u| upsample(u[s].clone().narrow(0, target_slot * b, b), h, w));
-        scales.push(ScaleOutputs { depth, disparity, sigma });
-    }
-    Ok(scales)
+        let zero = || Tensor::<1>::zeros([1], device);
+        return Ok((Some(MotionTerms { sparsity: zero(), smoothness: zero() }), [None, None]));
+    };
+    let [n, _, h, w] = residual.dims();
+    let b = n / 2;
+    let background = Tensor::cat(
+        outputs.sources.iter().map(|p| p.transform.clone().slice([0..b, 0..3, 3..4])).collect(),
+        0,
+    )
+    .reshape([n, 3, 1, 1]);
+    let normalised = normalize_motion_field(residual.clone(), background);
+    let terms = MotionTerms {
+        sparsity: sqrt_sparsity(normalised.clone()).mul_scalar(schedule.sparsity_weight),
+        smoothness: motion_smoothness(normalised, Boundary::Crop)
+            .mul_scalar(schedule.smoothness_weight),
+    };
+    let field = |j: usize| Some(residual.clone().narrow(0, j * b, b).reshape([b, 3, h * w]));
+    Ok((Some(terms), [field(0), field(1)]))
 }
 
-/// Depth from the decoder's (upsampled) output under the row's representation, within
-/// [`crate::train::config::LossConfig::depth_clamp`] when set (the sigmoid output of the
-/// disparity form is clamped to `[1/max, 1/min]` before `1/x`, softplus depth after).
-pub fn representation_depth(config: &TrainConfig, output: Tensor<4>) -> Tensor<4> {
-    let clamp = config.loss.depth_clamp;
-    match config.settings.representation {
-        Representation::ScaledDisparity => {
-            scaled_disparity_to_depth(output, config.loss.min_depth, config.loss.max_depth).1
-        }
-        Representation::Disparity => match clamp {
-            Some((min, max)) => disparity_to_depth(output.clamp(1.0 / max, 1.0 / min)),
-            None => disparity_to_depth(output),
-        },
-        Representation::Softplus => match clamp {
-            Some((min, max)) => softplus_depth(output).clamp(min, max),
-            None => softplus_depth(output),
-        },
-    }
+/// The unwarped sources' errors `[B, 2, H, W]` (auto-mask rows).
+fn identity_errors(plan: &LossPlan, frames: &StepFrames) -> Option<Tensor<4>> {
+    let AutoMasking::On { .. } = plan.auto_mask else { return None };
+    let mix = PhotometricMix::SsimAndL1 { alpha: plan.photometric.ssim_weight() };
+    let target = frames.color[1].clone();
+    Some(Tensor::cat(
+        vec![
+            photometric_error(frames.color[0].clone(), target.clone(), mix),
+            photometric_error(frames.color[2].clone(), target, mix),
+        ],
+        1,
+    ))
 }
 
-/// Poses of sources -1 and +1 relative to the target, with the brightness pairs, and the
-/// brightness regulariser `mean_B sum_f (a_f - 1)^2 + b_f^2` when the head exists.
-fn source_poses(
-    model: &Model,
-    frames: &StepFrames,
-    b: usize,
-) -> Result<(Vec<SourcePose>, Option<Tensor<1>>)> {
-    let mut poses = Vec::new();
-    let mut penalty: Option<Tensor<1>> = None;
-    for (first, second, invert) in [(0, 1, true), (1, 2, false)] {
-        let out = model
-            .pose
-            .forward(frames.color_aug[first].clone(), frames.color_aug[second].clone())?;
-        let transform = transformation_from_parameters(
-            out.axis_angle.reshape([b, 1, 3]),
-            out.translation.reshape([b, 1, 3]),
-            invert,
-        );
-        let brightness = out.brightness.map(|ab| {
-            let term =
-                mean_all(ab.a.clone().sub_scalar(1.0).powi_scalar(2) + ab.b.clone().powi_scalar(2));
-            penalty = Some(match penalty.take() {
-                Some(p) => p + term,
-                None => term,
-            });
-            // The pair is predicted in temporal order; for the -1 frame invert I' = a I + b.
-            let (a, offset) =
-                if invert { (ab.a.clone().recip(), ab.b.neg() / ab.a) } else { (ab.a, ab.b) };
-            (a.reshape([b, 1, 1, 1]), offset.reshape([b, 1, 1, 1]))
+/// `sum_f (a_f - 1)^2 + b_f^2` of the predicted pairs with its weight (brightness rows).
+fn brightness_penalty(
+    plan: &LossPlan,
+    sources: &[SourceOutputs; 2],
+) -> Result<Option<(Tensor<1>, f64)>> {
+    let BrightnessTerm::Affine { weight } = plan.brightness else { return Ok(None) };
+    let mut total: Option<Tensor<1>> = None;
+    for source in sources {
+        let pair = source.brightness.as_ref().ok_or_else(|| missing("a brightness pair"))?;
+        let term = brightness_regularizer(pair.predicted.a.clone(), pair.predicted.b.clone());
+        total = Some(match total {
+            Some(p) => p + term,
+            None => term,
         });
-        poses.push(SourcePose { transform, brightness });
     }
-    Ok((poses, penalty))
+    Ok(total.map(|t| (t, weight)))
 }
 
-/// `0.85 mean_c(DW-SSIM * avg_weight) + 0.15 L1`, full size: inputs reflection-padded by one
-/// pixel like monodepth2's SSIM so the 3x3 VALID pooling returns H x W.
-fn dw_photometric(
-    warped: Tensor<4>,
-    target: Tensor<4>,
-    weight: Tensor<4>,
-    c2: f64,
-    epsilon: f64,
-    ssim_weight: f64,
-) -> Tensor<4> {
-    use burn::tensor::ops::PadMode;
-    let pad = |t: Tensor<4>| t.pad([(1, 1), (1, 1)], PadMode::Reflect);
-    let l1 = (target.clone() - warped.clone()).abs().mean_dim(1);
-    let (ssim, avg_weight) = weighted_ssim(pad(warped), pad(target), pad(weight), c2, epsilon);
-    (ssim * avg_weight).mean_dim(1).mul_scalar(ssim_weight) + l1.mul_scalar(1.0 - ssim_weight)
+/// One source's photometric error `[B, 1, H, W]` against the target at one scale, and its
+/// depth-consistency mask (DC, M+D rows).
+fn source_error(
+    plan: &LossPlan,
+    frames: &StepFrames,
+    scale: &ScaleOutputs,
+    source: &SourceOutputs,
+    f: usize,
+    points: Tensor<3>,
+    k: &Tensor<3>,
+) -> Result<(Tensor<4>, Option<Tensor<4>>)> {
+    let target = frames.color[1].clone();
+    let [_, _, h, w] = target.dims();
+    let (grid, z) = project_points(points, k.clone(), h, w);
+    let mut warped =
+        bilinear_sample(frames.color[f].clone(), grid.clone(), plan.alignment, Padding::Border);
+    if let BrightnessTerm::Affine { .. } = plan.brightness {
+        let pair = source.brightness.as_ref().ok_or_else(|| missing("a brightness pair"))?;
+        warped = brightness_affine(warped, pair.applied.0.clone(), pair.applied.1.clone());
+    }
+    let consistency = plan.occlusion.uses_depth_consistency();
+    let dw_ssim = matches!(plan.photometric, PhotometricTerm::DepthWeightedSsim { .. });
+    let geometry = if consistency || dw_ssim {
+        let source_depth = scale.depth[f].clone().ok_or_else(|| missing("source depth"))?;
+        let sampled = bilinear_sample(source_depth, grid.clone(), plan.alignment, Padding::Border);
+        Some((sampled, projection_validity(grid, z.clone())))
+    } else {
+        None
+    };
+    let error = match (plan.photometric, &geometry) {
+        (
+            PhotometricTerm::DepthWeightedSsim { ssim_weight, c2, epsilon },
+            Some((sampled, valid)),
+        ) => {
+            let weight = depth_error_weight(z.clone(), sampled.clone(), valid.clone().float());
+            dw_photometric_error(warped, target, weight, c2, epsilon, ssim_weight)
+        }
+        (photometric, _) => photometric_error(
+            warped,
+            target,
+            PhotometricMix::SsimAndL1 { alpha: photometric.ssim_weight() },
+        ),
+    };
+    let kept = match (consistency, geometry) {
+        (true, Some((sampled, valid))) => Some(depth_consistency_mask(z, sampled, valid)),
+        _ => None,
+    };
+    Ok((error, kept))
 }
 
-/// Projections inside `[0, W-1) x [0, H-1)` with positive depth (reference-semantics 3.2).
-fn in_bounds(grid: Tensor<4>, z: Tensor<4>) -> Tensor<4, Bool> {
-    let [b, h, w, _] = grid.dims();
-    let coord = |i: usize| grid.clone().narrow(3, i, 1).reshape([b, 1, h, w]);
-    let inside = |g: Tensor<4>| g.clone().greater_equal_elem(-1.0).bool_and(g.lower_elem(1.0));
-    inside(coord(0)).bool_and(inside(coord(1))).bool_and(z.greater_elem(0.0))
+/// The per-pixel reduction over the sources `[B, 1, H, W]`, and the pixels counted in the
+/// image mean (`None`: every pixel).
+fn reduce_sources(
+    occlusion: OcclusionHandling,
+    errors: Tensor<4>,
+    consistent: Vec<Tensor<4>>,
+) -> (Tensor<4>, Option<Tensor<4>>) {
+    match occlusion {
+        OcclusionHandling::Average => (errors.mean_dim(1), None),
+        OcclusionHandling::MinReprojection => (min_reprojection(errors).0, None),
+        OcclusionHandling::DepthConsistency => {
+            let (mean, counted) = consistency_masked_mean(errors, Tensor::cat(consistent, 1));
+            (mean, Some(counted))
+        }
+        OcclusionHandling::Both { penalty } => {
+            let mask = Tensor::cat(consistent, 1);
+            let (min, counted) = penalized_min_reprojection(errors, mask, penalty);
+            (min, Some(counted))
+        }
+    }
 }
 
 /// `std * N(0, 1)` of `shape` from `rng(seed, "train/tie_noise", step * 4 + scale)`.
@@ -443,28 +373,6 @@ fn tie_noise(
     let n = shape.iter().product();
     let values: Vec<f32> = (0..n).map(|_| (std * standard_normal(&mut r)) as f32).collect();
     Tensor::from_data(TensorData::new(values, shape), device)
-}
-
-/// Batched `K` and `K^-1` at the training resolution.
-fn intrinsics(b: usize, w: usize, h: usize, device: &Device) -> (Tensor<3>, Tensor<3>) {
-    let (k, inv_k) = kitti_intrinsics(w, h);
-    let batched = |m: [f32; 16]| {
-        Tensor::<3>::from_data(TensorData::new(m.to_vec(), [1, 4, 4]), device).repeat_dim(0, b)
-    };
-    (batched(k), batched(inv_k))
-}
-
-/// Bilinear, half-pixel centres (monodepth2's `F.interpolate(align_corners=False)`).
-fn upsample(x: Tensor<4>, h: usize, w: usize) -> Tensor<4> {
-    if x.dims()[2] == h && x.dims()[3] == w {
-        return x;
-    }
-    interpolate(
-        x,
-        InterpolateOptions::new(InterpolateMode::Bilinear)
-            .with_output_size([h, w])
-            .with_align_corners(false),
-    )
 }
 
 /// The image at scale `s`: `2^s x 2^s` box average.

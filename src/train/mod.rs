@@ -7,7 +7,10 @@
 //! | [`config`] | a row's resolved configuration under a profile (smoke, mini, full) |
 //! | [`model`] | depth encoder + decoder, pose net, motion net as one module |
 //! | [`oracle`] | ground-truth poses and depth of a synthetic batch (the diagnostic oracle) |
-//! | [`loss`] | the loss of a step, composed from [`crate::ops`] |
+//! | [`plan`] | a row's loss resolved into one typed value per paper axis |
+//! | [`config_file`] | the `config.json` layout of a resolved configuration |
+//! | [`step`] | every network call of a step: the predictions the loss reads |
+//! | [`loss`] | the loss of a step, one function per axis, composed from [`crate::ops`] |
 //! | [`data`] | the run's data directory: generated, manifest-checked |
 //! | [`checkpoint`] | model, Adam state and run state; resume |
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
@@ -30,16 +33,19 @@ pub mod checkpoint;
 pub mod cli;
 pub mod comparisons;
 pub mod config;
+pub mod config_file;
 pub mod data;
 pub mod evaluate;
 pub mod fingerprint;
 pub mod loss;
 pub mod model;
 pub mod oracle;
+pub mod plan;
 pub mod records;
 pub mod report;
 pub mod rows;
 pub mod run;
+pub mod step;
 pub mod warmup;
 
 pub use config::{TrainConfig, TrainProfile};

@@ -12,6 +12,7 @@ use crate::nn::{
     PoseNet, PoseNetConfig,
 };
 use crate::train::config::TrainConfig;
+use crate::train::plan::MotionTerm;
 
 /// All trainable networks of a run.
 #[derive(Module, Debug)]
@@ -27,21 +28,26 @@ pub struct Model {
 }
 
 impl Model {
-    /// Builds every network of `config` on `device`, each parameter drawn from its own
-    /// ChaCha8 stream of the run seed (see [`crate::nn::init`]).
+    /// Builds every network of `config` on `device` with exactly the heads its
+    /// [`TrainConfig::plan`] needs, each parameter drawn from its own ChaCha8 stream of the run
+    /// seed (see [`crate::nn::init`]).
     pub fn new(config: &TrainConfig, device: &Device) -> Model {
         let seed = config.seed;
         let depth_encoder = config.encoder_config().init(device).init_seeded(seed, "depth_encoder");
-        let depth_decoder = DepthDecoderConfig::new(depth_encoder.num_ch_enc(), config.depth_head)
-            .with_uncertainty(config.uncertainty_channel)
-            .init(device)
-            .init_seeded(seed, "depth_decoder");
+        let plan = &config.plan;
+        let depth_decoder =
+            DepthDecoderConfig::new(depth_encoder.num_ch_enc(), plan.representation.depth_head())
+                .with_uncertainty(plan.uncertainty_channel())
+                .init(device)
+                .init_seeded(seed, "depth_decoder");
         let pose =
-            PoseNetConfig::new(config.brightness_head).init(device).init_seeded(seed, "pose");
-        let motion = config
-            .settings
-            .motion_map
-            .then(|| MotionNetConfig::default().init(device).init_seeded(seed, "motion"));
+            PoseNetConfig::new(plan.brightness_head()).init(device).init_seeded(seed, "pose");
+        let motion = match plan.motion {
+            MotionTerm::On(_) => {
+                Some(MotionNetConfig::default().init(device).init_seeded(seed, "motion"))
+            }
+            MotionTerm::Off => None,
+        };
         Model { depth_encoder, depth_decoder, pose, motion }
     }
 

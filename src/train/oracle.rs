@@ -1,5 +1,5 @@
 //! Ground-truth poses and depth of a synthetic training batch, as an [`Oracle`] for
-//! [`crate::train::loss::step_loss_with`]: the diagnostic of REPRODUCING.md section 6 (does
+//! [`crate::train::step::forward`]: the diagnostic of REPRODUCING.md section 6 (does
 //! the depth net learn with exact poses, does the pose net learn with exact depth?).
 //!
 //! # Conventions
@@ -22,7 +22,7 @@ use crate::data::scene::build_scene;
 use crate::data::spec::{DatasetSpec, SequenceSpec};
 use crate::data::truth::frame_truth;
 use crate::error::{Error, Result};
-use crate::train::loss::Oracle;
+use crate::train::step::Oracle;
 
 /// Depth given to sky pixels, metres.
 pub const SKY_DEPTH_M: f32 = 1000.0;

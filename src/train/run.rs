@@ -217,7 +217,7 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
         ),
     };
     start_run_dir(&dir, config, options)?;
-    let names = LossTerms::names(config);
+    let names = LossTerms::names(&config.plan);
     let bar = progress_bar(config, state.next_step, options.progress);
     let started = Instant::now();
     let first_step = state.next_step;
@@ -399,8 +399,9 @@ fn finite_terms(
     step: u64,
     terms: &LossTerms,
 ) -> Result<Vec<f64>> {
-    let mut values = Vec::with_capacity(terms.terms.len());
-    for (name, term) in &terms.terms {
+    let named = terms.named();
+    let mut values = Vec::with_capacity(named.len());
+    for (name, term) in &named {
         let value: f64 = term.clone().into_scalar::<f32>() as f64;
         if !value.is_finite() {
             let checkpoint = match checkpoint::latest(dir) {

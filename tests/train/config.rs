@@ -2,6 +2,9 @@
 
 use monodepth_repro::experiment::Occlusion;
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, MINI_WARMUP_STEPS, PoseInit};
+use monodepth_repro::train::plan::{
+    AutoMasking, BrightnessTerm, MotionTerm, PhotometricTerm, UncertaintyTerm,
+};
 use monodepth_repro::train::rows::{all_rows, find_rows};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
@@ -46,23 +49,25 @@ fn each_mini_row_warms_up_with_min_reprojection_without_auto_masking_in_its_dept
 fn the_paper_switches_reach_the_loss() {
     let resolve = |id: &str| TrainConfig::resolve(&super::row(id), TrainProfile::Mini, 7).unwrap();
     // Variance loss for disparity and softplus only (paper section 3.1).
-    assert_eq!(resolve("R0").loss.variance_weight, Some(1e-6));
-    assert_eq!(resolve("S0").loss.variance_weight, None);
-    assert_eq!(resolve("L0").loss.variance_weight, Some(1e-6));
-    assert!(resolve("R3").loss.brightness_weight.is_some());
-    assert!(resolve("R4").loss.dw_ssim.is_some() && resolve("R4").loss.auto_mask_noise.is_some());
-    assert!(resolve("M2").loss.uncertainty.is_some());
+    assert_eq!(resolve("R0").plan.regularisers.variance_weight, Some(1e-6));
+    assert_eq!(resolve("S0").plan.regularisers.variance_weight, None);
+    assert_eq!(resolve("L0").plan.regularisers.variance_weight, Some(1e-6));
+    assert!(matches!(resolve("R3").plan.brightness, BrightnessTerm::Affine { .. }));
+    let r4 = resolve("R4").plan;
+    assert!(matches!(r4.photometric, PhotometricTerm::DepthWeightedSsim { .. }));
+    assert!(matches!(r4.auto_mask, AutoMasking::On { .. }));
+    assert!(matches!(resolve("M2").plan.uncertainty, UncertaintyTerm::On(_)));
     let m3 = resolve("M3");
-    let motion = m3.loss.motion.unwrap();
+    let MotionTerm::On(motion) = m3.plan.motion else { panic!("M3 has a motion map") };
     assert!(motion.start_step > 0 && motion.full_step > motion.start_step);
     assert_eq!(motion.ramp(motion.start_step), 0.0);
     assert_eq!(motion.ramp(motion.full_step), 1.0);
-    assert!(!resolve("M0").needs_source_depth(0) && resolve("D0").needs_source_depth(0));
-    assert!(!m3.needs_source_depth(motion.start_step));
-    assert!(m3.needs_source_depth(motion.start_step + 1));
+    assert!(!resolve("M0").plan.needs_source_depth(0) && resolve("D0").plan.needs_source_depth(0));
+    assert!(!m3.plan.needs_source_depth(motion.start_step));
+    assert!(m3.plan.needs_source_depth(motion.start_step + 1));
     assert_eq!(m3.seed, 7);
     let effnet = resolve("EfficientNet-B4");
-    assert_eq!(effnet.settings.motion_map, m3.settings.motion_map);
+    assert_eq!(effnet.plan, m3.plan);
     assert_ne!(effnet.encoder, m3.encoder);
 }
 
@@ -96,7 +101,7 @@ fn a_steps_override_keeps_the_motion_schedule_shares_and_its_own_run_folder() {
     let default_seed = TrainConfig::resolve(&super::row("M3"), TrainProfile::Mini, 2021).unwrap();
     assert_eq!(default_seed.run_group(), "mini");
     assert_eq!(default_seed.with_steps(500).run_group(), "mini-500steps");
-    let motion = long.loss.motion.unwrap();
+    let MotionTerm::On(motion) = long.plan.motion else { panic!("M3 has a motion map") };
     assert_eq!((motion.start_step, motion.full_step), (250, 375));
 }
 
@@ -135,4 +140,38 @@ fn only_mini_efficientnets_change_their_batch_norm_momentum() {
     assert!(mini.len() > 30 && mini.iter().all(|&m| m == MINI_EFFICIENTNET_BN_MOMENTUM));
     assert!(momenta(TrainProfile::Smoke).iter().all(|&m| m == BN_MOMENTUM));
     assert_ne!(MINI_EFFICIENTNET_BN_MOMENTUM, BN_MOMENTUM);
+}
+
+#[test]
+fn config_json_reads_back_as_the_same_plan_for_every_row_and_profile() {
+    for profile in [TrainProfile::Smoke, TrainProfile::Mini, TrainProfile::Full] {
+        for row in all_rows() {
+            let config = TrainConfig::resolve(&row, profile, DEFAULT_RUN_SEED).unwrap();
+            let json = serde_json::to_vec_pretty(&config).unwrap();
+            let back: TrainConfig = serde_json::from_slice(&json).unwrap();
+            assert_eq!(back, config, "row {} ({profile:?})", row.id);
+            assert_eq!(serde_json::to_vec_pretty(&back).unwrap(), json, "row {}", row.id);
+        }
+    }
+}
+
+#[test]
+fn config_json_whose_switches_and_constants_disagree_is_refused() {
+    let config = TrainConfig::resolve(&super::row("R4"), TrainProfile::Mini, 7).unwrap();
+    let json = serde_json::to_value(&config).unwrap();
+    let refused = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut value = json.clone();
+        edit(&mut value);
+        serde_json::from_value::<TrainConfig>(value).unwrap_err().to_string()
+    };
+    let e = refused(&|v| v["loss"]["dw_ssim"] = serde_json::Value::Null);
+    assert!(e.contains("settings.dw_ssim") && e.contains("loss.dw_ssim"), "{e}");
+    let e = refused(&|v| v["settings"]["auto_mask"] = false.into());
+    assert!(e.contains("settings.auto_mask") && e.contains("loss.auto_mask_noise"), "{e}");
+    let e = refused(&|v| v["depth_head"] = "Raw".into());
+    assert!(e.contains("heads") && e.contains("Raw"), "{e}");
+    let e = refused(&|v| v["settings"]["depth_encoder"] = "resnet50".into());
+    assert!(e.contains("depth_encoder") && e.contains("ResNet18"), "{e}");
+    let e = refused(&|v| v["settings"]["representation"] = "scaled_disparity".into());
+    assert!(e.contains("depth_clamp"), "{e}");
 }

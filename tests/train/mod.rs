@@ -7,6 +7,7 @@ mod concurrent;
 mod config;
 mod determinism;
 mod figures;
+mod loss_axes;
 mod oracle;
 mod plan;
 mod report;

@@ -7,9 +7,10 @@ use monodepth_repro::data::augment::draw_augmentation;
 use monodepth_repro::data::layout::split_path;
 use monodepth_repro::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::loss::{Oracle, StepFrames, step_loss_with};
+use monodepth_repro::train::loss::loss;
 use monodepth_repro::train::model::Model;
 use monodepth_repro::train::oracle::{GroundTruth, OracleParts};
+use monodepth_repro::train::step::{Oracle, StepFrames, forward};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
 use super::{row, smoke_root};
@@ -37,10 +38,9 @@ fn exact_poses_and_depth_explain_flipped_and_unflipped_samples() {
             Oracle::default()
         };
         let frames = StepFrames { color: batch.color.clone(), color_aug: batch.color_aug.clone() };
-        let terms = step_loss_with(&model, &config, &frames, 0, &oracle).unwrap();
-        let (name, value) = &terms.terms[0];
-        assert_eq!(*name, "photometric");
-        value.clone().into_scalar::<f32>()
+        let outputs = forward(&model, &config.plan, &frames, 0, &oracle).unwrap();
+        let terms = loss(&config.plan, &outputs, &frames, config.seed, 0).unwrap();
+        terms.photometric.into_scalar::<f32>()
     };
     let (plain, flipped) = (photometric(false, true), photometric(true, true));
     let untrained = photometric(false, false);

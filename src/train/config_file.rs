@@ -1,0 +1,299 @@
+//! The `config.json` format of a run: the resolved [`TrainConfig`] as the paper's switches
+//! (`settings`), the network heads and every constant of the loss (`loss`). This layout is
+//! what every committed record holds, and [`crate::train::run::run_is_current`] compares it
+//! byte for byte; the in-memory form keeps only the [`LossPlan`], and reading a file checks
+//! that its switches, heads and constants agree with each other.
+
+use serde::{Deserialize, Serialize};
+
+use crate::experiment::{DepthEncoder, ExperimentRow, Representation};
+use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
+use crate::ops::geometry::CornerAlignment;
+use crate::train::config::{
+    DataConfig, MotionConfig, OCCLUDED_PENALTY, OptimizerConfig, PoseInit, TrainConfig,
+    TrainProfile, UncertaintyConfig, encoder_kind,
+};
+use crate::train::plan::{
+    AutoMasking, BrightnessTerm, DEFAULT_DEPTH_RANGE, DepthRange, DepthRepresentation, LossPlan,
+    MotionTerm, OcclusionHandling, PhotometricTerm, Regularisers, UncertaintyTerm,
+};
+
+/// Every constant of the loss, as `config.json` writes them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LossConfig {
+    /// Output scales (monodepth2: 4), each upsampled to full resolution.
+    pub scales: usize,
+    /// Weight of the SSIM (or DW-SSIM) term; L1 gets `1 - ssim_weight` (0.85).
+    pub ssim_weight: f64,
+    /// Edge-aware smoothness weight before the `1 / 2^s` factor (1e-3).
+    pub smoothness_weight: f64,
+    /// Scaled-disparity bounds (0.1, 100); the same values on the other rows.
+    pub min_depth: f64,
+    /// Scaled-disparity bounds (0.1, 100); the same values on the other rows.
+    pub max_depth: f64,
+    /// Depth bounds `(min, max)` of plain disparity's or softplus's clamp
+    /// ([`DepthRepresentation`]); `None` for scaled disparity.
+    pub depth_clamp: Option<(f64, f64)>,
+    /// Weight of the inverse depth variance; `None`: off.
+    pub variance_weight: Option<f64>,
+    /// Weight of `sum_f (a_f - 1)^2 + b_f^2` inside the smoothness weight; `None`: off.
+    pub brightness_weight: Option<f64>,
+    /// Depth-error weighted SSIM constants `(c2, weight_epsilon)`; `None`: SSIM.
+    pub dw_ssim: Option<(f64, f64)>,
+    /// Uncertainty form; `None`: off.
+    pub uncertainty: Option<UncertaintyConfig>,
+    /// Std of the auto-mask tie noise; `None`: no auto-mask.
+    pub auto_mask_noise: Option<f64>,
+    /// Added to the error of a source the depth-consistency mask rejects (M+D rows; the same
+    /// value on the other rows).
+    pub occluded_penalty: f64,
+    /// Motion map; `None`: off.
+    pub motion: Option<MotionConfig>,
+    /// Grid-sampling convention of the warp.
+    pub alignment: CornerAlignment,
+}
+
+/// `config.json`: see the fields of [`TrainConfig`]; `settings`, the three heads and `loss`
+/// together hold its [`LossPlan`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConfigFile {
+    row: String,
+    settings: ExperimentRow,
+    profile: TrainProfile,
+    seed: u64,
+    data: DataConfig,
+    resolution: (u32, u32),
+    batch_size: usize,
+    steps: u64,
+    checkpoint_every: u64,
+    eval_batch_size: usize,
+    depth_pngs: usize,
+    encoder: EncoderKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    efficientnet_bn_momentum: Option<f64>,
+    depth_head: DepthHead,
+    uncertainty_channel: UncertaintyChannel,
+    brightness_head: BrightnessHead,
+    pose_init: PoseInit,
+    optimizer: OptimizerConfig,
+    loss: LossConfig,
+}
+
+/// The experiment row's encoder name of a network variant (the inverse of [`encoder_kind`]).
+fn depth_encoder_of(kind: EncoderKind) -> DepthEncoder {
+    use DepthEncoder as D;
+    [
+        D::Resnet18,
+        D::Resnet50,
+        D::Resnet101,
+        D::Deresnet18,
+        D::Deresnet50,
+        D::Deresnet101,
+        D::EfficientnetB0,
+        D::EfficientnetB1,
+        D::EfficientnetB2,
+        D::EfficientnetB4,
+    ]
+    .into_iter()
+    .find(|&d| encoder_kind(d) == kind)
+    .expect("every encoder variant is a row's encoder")
+}
+
+fn range_pair(range: DepthRange) -> (f64, f64) {
+    (range.min, range.max)
+}
+
+fn pair_range((min, max): (f64, f64)) -> DepthRange {
+    DepthRange { min, max }
+}
+
+impl From<TrainConfig> for ConfigFile {
+    fn from(c: TrainConfig) -> ConfigFile {
+        let plan = c.plan;
+        let (range, depth_clamp) = match plan.representation {
+            DepthRepresentation::ScaledDisparity { range } => (range, None),
+            DepthRepresentation::Disparity { clamp } | DepthRepresentation::Softplus { clamp } => {
+                (DEFAULT_DEPTH_RANGE, clamp.map(range_pair))
+            }
+        };
+        let loss = LossConfig {
+            scales: plan.scales,
+            ssim_weight: plan.photometric.ssim_weight(),
+            smoothness_weight: plan.regularisers.smoothness_weight,
+            min_depth: range.min,
+            max_depth: range.max,
+            depth_clamp,
+            variance_weight: plan.regularisers.variance_weight,
+            brightness_weight: match plan.brightness {
+                BrightnessTerm::Affine { weight } => Some(weight),
+                BrightnessTerm::Off => None,
+            },
+            dw_ssim: match plan.photometric {
+                PhotometricTerm::DepthWeightedSsim { c2, epsilon, .. } => Some((c2, epsilon)),
+                PhotometricTerm::SsimAndL1 { .. } => None,
+            },
+            uncertainty: match plan.uncertainty {
+                UncertaintyTerm::On(form) => Some(form),
+                UncertaintyTerm::Off => None,
+            },
+            auto_mask_noise: match plan.auto_mask {
+                AutoMasking::On { tie_noise_std } => Some(tie_noise_std),
+                AutoMasking::Off => None,
+            },
+            occluded_penalty: match plan.occlusion {
+                OcclusionHandling::Both { penalty } => penalty,
+                _ => OCCLUDED_PENALTY,
+            },
+            motion: match plan.motion {
+                MotionTerm::On(schedule) => Some(schedule),
+                MotionTerm::Off => None,
+            },
+            alignment: plan.alignment,
+        };
+        ConfigFile {
+            settings: plan.settings(depth_encoder_of(c.encoder)),
+            depth_head: plan.representation.depth_head(),
+            uncertainty_channel: plan.uncertainty_channel(),
+            brightness_head: plan.brightness_head(),
+            loss,
+            row: c.row,
+            profile: c.profile,
+            seed: c.seed,
+            data: c.data,
+            resolution: c.resolution,
+            batch_size: c.batch_size,
+            steps: c.steps,
+            checkpoint_every: c.checkpoint_every,
+            eval_batch_size: c.eval_batch_size,
+            depth_pngs: c.depth_pngs,
+            encoder: c.encoder,
+            efficientnet_bn_momentum: c.efficientnet_bn_momentum,
+            pose_init: c.pose_init,
+            optimizer: c.optimizer,
+        }
+    }
+}
+
+/// Both `Some` or both `None`: a switch and its constants.
+fn paired<T>(switch: bool, value: Option<T>, field: &str, name: &str) -> Result<Option<T>, String> {
+    match (switch, value) {
+        (true, Some(v)) => Ok(Some(v)),
+        (false, None) => Ok(None),
+        (true, None) => {
+            Err(format!("`settings.{name}` is true: expected `loss.{field}` set, found null"))
+        }
+        (false, Some(_)) => {
+            Err(format!("`settings.{name}` is false: expected `loss.{field}` null, found a value"))
+        }
+    }
+}
+
+impl TryFrom<ConfigFile> for TrainConfig {
+    type Error = String;
+
+    fn try_from(f: ConfigFile) -> Result<TrainConfig, String> {
+        let (s, l) = (f.settings, f.loss);
+        let representation = match (s.representation, l.depth_clamp) {
+            (Representation::Disparity, clamp) => {
+                DepthRepresentation::Disparity { clamp: clamp.map(pair_range) }
+            }
+            (Representation::Softplus, clamp) => {
+                DepthRepresentation::Softplus { clamp: clamp.map(pair_range) }
+            }
+            (Representation::ScaledDisparity, None) => DepthRepresentation::ScaledDisparity {
+                range: DepthRange { min: l.min_depth, max: l.max_depth },
+            },
+            (Representation::ScaledDisparity, Some(_)) => {
+                return Err("scaled disparity is bounded by construction: expected \
+                            `loss.depth_clamp` null, found a value"
+                    .into());
+            }
+        };
+        let photometric = match paired(s.dw_ssim, l.dw_ssim, "dw_ssim", "dw_ssim")? {
+            Some((c2, epsilon)) => {
+                PhotometricTerm::DepthWeightedSsim { ssim_weight: l.ssim_weight, c2, epsilon }
+            }
+            None => PhotometricTerm::SsimAndL1 { ssim_weight: l.ssim_weight },
+        };
+        let brightness = match paired(
+            s.brightness_transform,
+            l.brightness_weight,
+            "brightness_weight",
+            "brightness_transform",
+        )? {
+            Some(weight) => BrightnessTerm::Affine { weight },
+            None => BrightnessTerm::Off,
+        };
+        let occlusion = match s.occlusion {
+            crate::experiment::Occlusion::None => OcclusionHandling::Average,
+            crate::experiment::Occlusion::MinReprojection => OcclusionHandling::MinReprojection,
+            crate::experiment::Occlusion::DepthConsistency => OcclusionHandling::DepthConsistency,
+            crate::experiment::Occlusion::Both => {
+                OcclusionHandling::Both { penalty: l.occluded_penalty }
+            }
+        };
+        let auto_mask =
+            match paired(s.auto_mask, l.auto_mask_noise, "auto_mask_noise", "auto_mask")? {
+                Some(tie_noise_std) => AutoMasking::On { tie_noise_std },
+                None => AutoMasking::Off,
+            };
+        let uncertainty = match paired(s.uncertainty, l.uncertainty, "uncertainty", "uncertainty")?
+        {
+            Some(form) => UncertaintyTerm::On(form),
+            None => UncertaintyTerm::Off,
+        };
+        let motion = match paired(s.motion_map, l.motion, "motion", "motion_map")? {
+            Some(schedule) => MotionTerm::On(schedule),
+            None => MotionTerm::Off,
+        };
+        let plan = LossPlan {
+            scales: l.scales,
+            representation,
+            photometric,
+            brightness,
+            occlusion,
+            auto_mask,
+            uncertainty,
+            motion,
+            regularisers: Regularisers {
+                smoothness_weight: l.smoothness_weight,
+                variance_weight: l.variance_weight,
+            },
+            alignment: l.alignment,
+        };
+        if s.depth_encoder != depth_encoder_of(f.encoder) {
+            return Err(format!(
+                "expected `settings.depth_encoder` to name `encoder` ({:?}), found {:?}",
+                f.encoder, s.depth_encoder
+            ));
+        }
+        let heads = (f.depth_head, f.uncertainty_channel, f.brightness_head);
+        let needed =
+            (plan.representation.depth_head(), plan.uncertainty_channel(), plan.brightness_head());
+        if heads != needed {
+            return Err(format!(
+                "expected the heads the settings need {needed:?} \
+                 (depth_head, uncertainty_channel, brightness_head), found {heads:?}"
+            ));
+        }
+        Ok(TrainConfig {
+            row: f.row,
+            profile: f.profile,
+            seed: f.seed,
+            data: f.data,
+            resolution: f.resolution,
+            batch_size: f.batch_size,
+            steps: f.steps,
+            checkpoint_every: f.checkpoint_every,
+            eval_batch_size: f.eval_batch_size,
+            depth_pngs: f.depth_pngs,
+            encoder: f.encoder,
+            efficientnet_bn_momentum: f.efficientnet_bn_momentum,
+            pose_init: f.pose_init,
+            optimizer: f.optimizer,
+            plan,
+        })
+    }
+}
