@@ -6,9 +6,8 @@ use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::config::{DEFAULT_RUN_SEED, TrainConfig, TrainProfile};
 use crate::train::rows::{find_rows, table_rows};
-use crate::train::run::{
-    Checkpoints, DIVERGED_FILE, RunOptions, RunStatus, run_dir, run_row, stored_config_is,
-};
+use crate::train::run::{Checkpoints, RunOptions, RunStatus, run_dir, run_row, stored_config_is};
+use crate::train::run_dir::RunDir;
 
 /// Arguments of `reproduce`.
 #[derive(Debug, clap::Args)]
@@ -110,7 +109,8 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
             config = config.with_steps(steps);
         }
         let dir = run_dir(&args.runs, &config);
-        let ended = dir.join("checksums.json").exists() || dir.join(DIVERGED_FILE).exists();
+        let run = RunDir::new(&dir);
+        let ended = run.ended();
         if ended && !args.force && !stored_config_is(&dir, &config)? {
             eprintln!(
                 "[{}/{}] {}: the run in {} was made with another configuration than this code resolves (an older version); retrain it with `{}`",
@@ -123,7 +123,7 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
             stale.push(row.id.clone());
             continue;
         }
-        if dir.join("checksums.json").exists() && !args.force {
+        if run.checksums().is_file() && !args.force {
             eprintln!(
                 "[{}/{}] {}: finished run kept in {} (to train it again: `{}`)",
                 i + 1,
@@ -134,13 +134,13 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
             );
             continue;
         }
-        if dir.join(DIVERGED_FILE).exists() && !args.force {
+        if run.diverged().is_file() && !args.force {
             eprintln!(
                 "[{}/{}] {}: diverged in an earlier run (see {}; the run is deterministic, so it would again); to train it again: `{}`",
                 i + 1,
                 rows.len(),
                 row.id,
-                dir.join(DIVERGED_FILE).display(),
+                run.diverged().display(),
                 rerun_command(args, &row.id, "--force")
             );
             diverged.push(row.id.clone());

@@ -14,6 +14,7 @@
 //! | [`data`] | the run's data directory: generated, manifest-checked |
 //! | [`checkpoint`] | model, Adam state and run state; resume |
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
+//! | [`run_dir`] | a run folder's file names and its state (empty, unfinished, finished, diverged, stale) |
 //! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
 //! | [`fingerprint`] | the CPU features that pinned checksums depend on |
@@ -45,6 +46,7 @@ pub mod records;
 pub mod report;
 pub mod rows;
 pub mod run;
+pub mod run_dir;
 pub mod step;
 pub mod warmup;
 

@@ -2,7 +2,7 @@
 //!
 //! A run's folder in `runs/` holds its weights and checkpoints (hundreds of MB, not
 //! committed) beside a few small files. `report` copies those small files of every run of
-//! this code ([`RECORD_FILES`]) into `results/`, which is under version control, and renders
+//! this code ([`RunDir::RECORD_FILES`]) into `results/`, which is under version control, and renders
 //! the tables from `results/` alone: a table completed over several invocations, machines or
 //! sessions survives a fresh clone, and re-running a row that was recorded must leave
 //! `git status` clean except for `timing.json` (wall times are the one non-deterministic file).
@@ -16,11 +16,8 @@ use std::path::{Path, PathBuf};
 
 use crate::data::io::{create_dir_all, read, write_atomic};
 use crate::error::{Error, Result};
-use crate::train::run::{DIVERGED_FILE, RunChecksums, run_is_current};
-
-/// The files of a run folder that make its record (those present are copied).
-pub const RECORD_FILES: [&str; 6] =
-    ["config.json", "metrics.json", "checksums.json", "timing.json", "loss.csv", DIVERGED_FILE];
+use crate::train::run::{RunChecksums, run_is_current};
+use crate::train::run_dir::RunDir;
 
 /// What recording one run folder did.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -35,13 +32,8 @@ pub enum RecordChange {
     Stale(PathBuf),
 }
 
-/// A run folder has ended when it holds checksums (finished) or a divergence.
-fn ended(dir: &Path) -> bool {
-    dir.join("checksums.json").is_file() || dir.join(DIVERGED_FILE).is_file()
-}
-
 fn weights_of(dir: &Path) -> Option<String> {
-    let bytes = read(&dir.join("checksums.json")).ok()?;
+    let bytes = read(&RunDir::new(dir).checksums()).ok()?;
     serde_json::from_slice::<RunChecksums>(&bytes).ok().map(|c| c.weights)
 }
 
@@ -68,9 +60,9 @@ pub fn sorted_subdirs(root: &Path) -> Result<Vec<PathBuf>> {
 /// the run does not have, such as a divergence a later run cleared).
 fn sync(run: &Path, record: &Path) -> Result<RecordChange> {
     let before = weights_of(record);
-    let existed = record.join("config.json").is_file();
+    let existed = RunDir::new(record).config().is_file();
     let unchanged = existed
-        && RECORD_FILES.iter().filter(|f| **f != "timing.json").all(|f| {
+        && RunDir::RECORD_FILES.iter().filter(|f| **f != RunDir::TIMING).all(|f| {
             let (a, b) = (run.join(f), record.join(f));
             match (a.is_file(), b.is_file()) {
                 (true, true) => read(&a).ok() == read(&b).ok(),
@@ -79,7 +71,7 @@ fn sync(run: &Path, record: &Path) -> Result<RecordChange> {
             }
         });
     create_dir_all(record)?;
-    for file in RECORD_FILES {
+    for file in RunDir::RECORD_FILES {
         let (from, to) = (run.join(file), record.join(file));
         if from.is_file() {
             write_atomic(&to, &read(&from)?)?;
@@ -117,7 +109,8 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
         }
     }
     for (dir, parent, warmup) in folders {
-        if !ended(&dir) || !dir.join("config.json").is_file() {
+        let run = RunDir::new(&dir);
+        if !run.ended() || !run.config().is_file() {
             continue;
         }
         let record = parent.join(dir.file_name().expect("a folder"));

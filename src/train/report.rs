@@ -18,7 +18,8 @@ use crate::train::config::group_name;
 use crate::train::evaluate::RunMetrics;
 use crate::train::records::{RecordChange, record_runs, sorted_subdirs};
 use crate::train::rows::all_rows;
-use crate::train::run::{DIVERGED_FILE, Divergence, RunChecksums, Timing, run_is_current};
+use crate::train::run::{Divergence, RunChecksums, Timing};
+use crate::train::run_dir::{RunDir, RunState};
 
 /// The first line of the generated section of `group`.
 pub fn begin_marker(group: &str) -> String {
@@ -67,29 +68,25 @@ pub fn collect(results: &Path, group: &str) -> Result<Vec<RowResult>> {
     all_rows()
         .into_iter()
         .map(|row| {
-            let dir = results.join(group).join(&row.id);
-            if dir.join("config.json").is_file() && !run_is_current(&dir)? {
-                return Ok(RowResult { row, run: None, diverged: None, stale: true });
+            let dir = RunDir::new(results.join(group).join(&row.id));
+            let (mut run, mut diverged) = (None, None);
+            match dir.state()? {
+                RunState::Stale => {
+                    return Ok(RowResult { row, run, diverged, stale: true });
+                }
+                RunState::Finished => {
+                    let timing_path = dir.timing();
+                    let timing =
+                        if timing_path.is_file() { Some(read_json(&timing_path)?) } else { None };
+                    run = Some((
+                        read_json(&dir.metrics())?,
+                        RunChecksums::read(&dir.checksums())?,
+                        timing,
+                    ));
+                }
+                RunState::Diverged => diverged = Some(read_json(&dir.diverged())?),
+                RunState::Empty | RunState::Unfinished => {}
             }
-            let checksums_path = dir.join("checksums.json");
-            let run = if checksums_path.is_file() {
-                let timing_path = dir.join("timing.json");
-                let timing =
-                    if timing_path.is_file() { Some(read_json(&timing_path)?) } else { None };
-                Some((
-                    read_json(&dir.join("metrics.json"))?,
-                    RunChecksums::read(&checksums_path)?,
-                    timing,
-                ))
-            } else {
-                None
-            };
-            let diverged_path = dir.join(DIVERGED_FILE);
-            let diverged = if run.is_none() && diverged_path.is_file() {
-                Some(read_json(&diverged_path)?)
-            } else {
-                None
-            };
             Ok(RowResult { row, run, diverged, stale: false })
         })
         .collect()
@@ -113,12 +110,13 @@ pub struct WarmupResult {
 pub fn collect_warmups(results: &Path, profile: &str) -> Result<Vec<WarmupResult>> {
     sorted_subdirs(&results.join(profile).join("warmup"))?
         .iter()
-        .filter(|dir| dir.join("checksums.json").is_file())
+        .map(RunDir::new)
+        .filter(|dir| dir.checksums().is_file())
         .map(|dir| {
             Ok(WarmupResult {
-                name: dir.file_name().expect("a folder").to_string_lossy().into_owned(),
-                metrics: read_json(&dir.join("metrics.json"))?,
-                checksums: RunChecksums::read(&dir.join("checksums.json"))?,
+                name: dir.path().file_name().expect("a folder").to_string_lossy().into_owned(),
+                metrics: read_json(&dir.metrics())?,
+                checksums: RunChecksums::read(&dir.checksums())?,
             })
         })
         .collect()
@@ -259,7 +257,7 @@ fn loss_curves(
         .iter()
         .filter(|r| (table == 3) == r.row.base.is_some())
         .map(|r| {
-            let path = results_dir.join(group).join(&r.row.id).join("loss.csv");
+            let path = RunDir::new(results_dir.join(group).join(&r.row.id)).loss();
             let curve = if r.run.is_some() && path.is_file() {
                 crate::train::records::loss_totals(&path)?
             } else {

@@ -33,6 +33,7 @@ use crate::train::data::prepare_data;
 use crate::train::evaluate::{RunMetrics, depth_png, predict, run_metrics, test_set};
 use crate::train::fingerprint::cpu_fingerprint;
 use crate::train::loss::{LossTerms, StepFrames, step_loss};
+use crate::train::run_dir::RunDir;
 use crate::train::warmup::initial_model;
 
 /// How a run is carried out (not part of its configuration: none of this changes results).
@@ -119,10 +120,8 @@ pub struct Timing {
     pub eval_seconds: f64,
 }
 
-/// `<run>/diverged.json`: written when a run stops on a non-finite loss.
-pub const DIVERGED_FILE: &str = "diverged.json";
-
-/// The content of [`DIVERGED_FILE`].
+/// The content of `diverged.json` ([`RunDir::diverged`]), written when a run stops on a
+/// non-finite loss.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Divergence {
@@ -184,6 +183,7 @@ pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> 
 /// As [`run_row`].
 pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Result<RunStatus> {
     let dir = dir.to_path_buf();
+    let run = RunDir::new(&dir);
     check_run_dir(&dir, config, options)?;
     let root = prepare_data(config, options.data_dir.as_deref(), options.progress)?;
     let (width, height) = config.resolution;
@@ -233,12 +233,12 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
             Ok(values) => values,
             Err(error) => {
                 bar.abandon_with_message(format!("diverged at step {step}"));
-                write_atomic(&dir.join("loss.csv"), loss_csv(&names, &state.losses).as_bytes())?;
+                write_atomic(&run.loss(), loss_csv(&names, &state.losses).as_bytes())?;
                 if let Error::Diverged { step, term, value, .. } = &error {
                     let record =
                         Divergence { step: *step, term: term.clone(), value: value.to_string() };
                     let json = serde_json::to_vec_pretty(&record).expect("json");
-                    write_atomic(&dir.join(DIVERGED_FILE), &json)?;
+                    write_atomic(&run.diverged(), &json)?;
                 }
                 return Err(error);
             }
@@ -258,7 +258,7 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
             if options.checkpoints == Checkpoints::Periodic {
                 checkpoint::save(&dir, &model, &optim, &state)?;
             }
-            write_atomic(&dir.join("loss.csv"), loss_csv(&names, &state.losses).as_bytes())?;
+            write_atomic(&run.loss(), loss_csv(&names, &state.losses).as_bytes())?;
             if options.progress && !std::io::stderr().is_terminal() {
                 // No live bar without a terminal (CI logs): one line per checkpoint instead.
                 let per_step = started.elapsed().as_secs_f64() / (done - first_step) as f64;
@@ -281,9 +281,9 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
     let predictions = predict(&model, config, &test, &default_device())?;
     let metrics = run_metrics(config, &test, &predictions)?;
     let metrics_json = serde_json::to_vec_pretty(&metrics).expect("metrics serialise");
-    write_atomic(&dir.join("metrics.json"), &metrics_json)?;
+    write_atomic(&run.metrics(), &metrics_json)?;
     for (i, disp) in predictions.disparity.iter().take(config.depth_pngs).enumerate() {
-        write_atomic(&dir.join(format!("depth_{i}.png")), &depth_png(disp)?)?;
+        write_atomic(&run.depth_png(i), &depth_png(disp)?)?;
     }
     let checksums = RunChecksums {
         weights: model.weights_checksum().0,
@@ -298,11 +298,8 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
         seconds_per_step: if steps_run > 0 { train_seconds / steps_run as f64 } else { 0.0 },
         eval_seconds: eval_started.elapsed().as_secs_f64(),
     };
-    write_atomic(&dir.join("timing.json"), &serde_json::to_vec_pretty(&timing).expect("json"))?;
-    write_atomic(
-        &dir.join("checksums.json"),
-        &serde_json::to_vec_pretty(&checksums).expect("json"),
-    )?;
+    write_atomic(&run.timing(), &serde_json::to_vec_pretty(&timing).expect("json"))?;
+    write_atomic(&run.checksums(), &serde_json::to_vec_pretty(&checksums).expect("json"))?;
     Ok(RunStatus::Finished { dir, checksums, metrics: Box::new(metrics), timing })
 }
 
@@ -312,7 +309,7 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
 /// # Errors
 /// If `config.json` cannot be read.
 pub fn stored_config_is(dir: &Path, config: &TrainConfig) -> Result<bool> {
-    let existing = crate::data::io::read(&dir.join("config.json"))?;
+    let existing = crate::data::io::read(&RunDir::new(dir).config())?;
     Ok(existing == serde_json::to_vec_pretty(config).expect("config serialises"))
 }
 
@@ -323,7 +320,7 @@ pub fn stored_config_is(dir: &Path, config: &TrainConfig) -> Result<bool> {
 /// # Errors
 /// If `config.json` cannot be read.
 pub fn run_is_current(dir: &Path) -> Result<bool> {
-    let path = dir.join("config.json");
+    let path = RunDir::new(dir).config();
     let Ok(stored) = serde_json::from_slice::<serde_json::Value>(&crate::data::io::read(&path)?)
     else {
         return Ok(false);
@@ -357,15 +354,16 @@ fn check_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Resu
         return Ok(());
     }
     if options.resume {
-        if dir.join("config.json").is_file() && !stored_config_is(dir, config)? {
+        let run = RunDir::new(dir);
+        if run.config().is_file() && !stored_config_is(dir, config)? {
             return Err(Error::invalid(
-                dir.join("config.json").display().to_string(),
+                run.config().display().to_string(),
                 "expected the configuration of the run being resumed, found a different one (other profile, steps or code version); use --force to start over",
             ));
         }
         return Ok(());
     }
-    let finished = dir.join("checksums.json").exists();
+    let finished = RunDir::new(dir).checksums().exists();
     Err(Error::invalid(
         dir.display().to_string(),
         if finished {
@@ -384,12 +382,12 @@ fn start_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Resu
             std::fs::remove_dir_all(dir).map_err(|e| Error::io(dir, "removing", e))?;
         } else {
             // The resumed run writes its own outcome: new checksums, or a new divergence.
-            std::fs::remove_file(dir.join("checksums.json")).ok();
-            std::fs::remove_file(dir.join(DIVERGED_FILE)).ok();
+            std::fs::remove_file(RunDir::new(dir).checksums()).ok();
+            std::fs::remove_file(RunDir::new(dir).diverged()).ok();
         }
     }
     let config_json = serde_json::to_vec_pretty(config).expect("config serialises");
-    write_atomic(&dir.join("config.json"), &config_json)
+    write_atomic(&RunDir::new(dir).config(), &config_json)
 }
 
 /// Host values of every term; the first non-finite one stops the run.

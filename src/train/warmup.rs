@@ -27,6 +27,7 @@ use crate::train::config::{PoseInit, TrainConfig};
 use crate::train::model::Model;
 use crate::train::rows::find_rows;
 use crate::train::run::{Checkpoints, RunChecksums, RunOptions, RunStatus, run_row_in};
+use crate::train::run_dir::RunDir;
 
 /// The warm-up run `config` starts from, if any (its own pose net starts from scratch).
 ///
@@ -122,7 +123,7 @@ fn train_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Resul
 
 /// The checksums of the finished warm-up in `dir`, training or resuming it first.
 fn finished_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Result<RunChecksums> {
-    let checksums_path = dir.join("checksums.json");
+    let checksums_path = RunDir::new(dir).checksums();
     // A second process that needs the same warm-up waits for the first one's instead of
     // training into the same folder.
     let wait = || {
@@ -131,7 +132,7 @@ fn finished_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Re
         }
     };
     build_once(dir, || checksums_path.is_file(), wait, || train_warmup(dir, warmup, options))?;
-    let config_path = dir.join("config.json");
+    let config_path = RunDir::new(dir).config();
     let written = crate::data::io::read(&config_path)?;
     if written != serde_json::to_vec_pretty(warmup).expect("config serialises") {
         return Err(Error::invalid(

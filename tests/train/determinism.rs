@@ -4,7 +4,8 @@ use std::path::Path;
 use std::process::Command;
 
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::run::{Checkpoints, DIVERGED_FILE, RunChecksums, run_dir};
+use monodepth_repro::train::run::{Checkpoints, RunChecksums, run_dir};
+use monodepth_repro::train::run_dir::RunDir;
 use monodepth_repro::train::{RunOptions, RunStatus, TrainConfig, TrainProfile, run_row};
 
 fn reproduce(runs: &Path, threads: &str) {
@@ -61,7 +62,7 @@ fn a_resumed_run_ends_with_the_checksums_of_an_uninterrupted_one() {
     };
     assert!(matches!(run_row(&config, &stop).unwrap(), RunStatus::Stopped { steps: 2 }));
     // An outcome of an earlier attempt (here a made-up divergence) does not outlive the resume.
-    let diverged = run_dir(interrupted.path(), &config).join(DIVERGED_FILE);
+    let diverged = RunDir::new(run_dir(interrupted.path(), &config)).diverged();
     std::fs::write(&diverged, r#"{"step": 2, "term": "total", "value": "NaN"}"#).unwrap();
     let resume =
         RunOptions { resume: true, ..super::options(interrupted.path(), Checkpoints::Periodic) };

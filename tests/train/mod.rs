@@ -11,6 +11,7 @@ mod loss_axes;
 mod oracle;
 mod plan;
 mod report;
+mod run_dir;
 mod smoke;
 mod warmup;
 
