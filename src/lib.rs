@@ -5,13 +5,18 @@
 //! | paper | module | what |
 //! |---|---|---|
 //! | 3.1 depth representations (eqs. 1-3) | [`ops::depth_repr`] | scaled disparity, disparity, softplus, variance loss |
-//! | 3.2-3.4 geometry and warping | [`ops::geometry`] | rotations, transforms, projection, sampling, inverse warp |
+//! | 3.2 photometric error, illumination | [`ops::photometric`], [`ops::illumination`] | SSIM + L1, aI + b and its inverse and regulariser, DW-SSIM and its weight, smoothness |
+//! | 3.2-3.4 geometry and warping | [`ops::geometry`] | rotations, transforms, projection, validity, sampling, inverse warp |
+//! | 3.3 occlusion | [`ops::masks`], [`ops::sources`] | min reprojection, depth-consistency mask, DC-masked mean, M+D penalised minimum |
+//! | 3.4 dynamic objects | [`ops::masks`] | auto-mask, uncertainty loss, motion-field normalisation, sparsity, smoothness |
 //! | 4 evaluation (Eigen protocol) | [`ops::metrics`], [`eval`] | mask, Garg crop, median scaling, seven metrics |
+//! | 4, Table 1 | [`nn`] | encoders, depth decoder, pose net, motion net |
 //! | 5, Tables 2-3 | [`experiment`] | the paper's experiment rows as data |
+//! | 3-5, a row's loss | [`train::plan`], [`train::step`], [`train::loss`] | the row resolved per axis; the networks' predictions; the loss composed from `ops` |
 //! | 4-5, Tables 2-3 | [`train`] | the seeded training loop, checkpoints, evaluation, report |
-//! | - | [`conformance`] | the golden-file contract (v1), registry, check and verify |
+//! | 5, ablations | [`protocol`] | paired comparisons over seeds: intervals, verdicts, minimum detectable effect |
+//! | - | [`conformance`] | the golden-file contract (v1 and its additions), registry, check and verify |
 //! | - | [`determinism`] | ChaCha8 streams, tensor checksums, manifests |
-//!
 //! | - | [`plots`] | the report's figures |
 //!
 //! Dependencies point one way: `ops` <- `eval` and `conformance`; nothing depends on the binary.
@@ -32,6 +37,7 @@ pub mod host;
 pub mod nn;
 pub mod ops;
 pub mod plots;
+pub mod protocol;
 pub mod train;
 
 pub use error::{Error, Result};

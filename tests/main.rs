@@ -14,4 +14,5 @@ mod masks;
 mod metrics;
 mod nn;
 mod photometric;
+mod protocol;
 mod train;
