@@ -13,7 +13,8 @@
 //! | 4, Table 1 | [`nn`] | encoders, depth decoder, pose net, motion net |
 //! | 5, Tables 2-3 | [`experiment`] | the paper's experiment rows as data |
 //! | 3-5, a row's loss | [`train::plan`], [`train::step`], [`train::loss`] | the row resolved per axis; the networks' predictions; the loss composed from `ops` |
-//! | 4-5, Tables 2-3 | [`train`] | the seeded training loop, checkpoints, evaluation, report |
+//! | 4-5, Tables 2-3 | [`train`] | the seeded training loop, checkpoints, evaluation |
+//! | 5, Tables 2-3 | [`results`] | the committed records, the report beside the paper's numbers, the ablation pairs |
 //! | 5, ablations | [`protocol`] | paired comparisons over seeds: intervals, verdicts, minimum detectable effect |
 //! | - | [`conformance`] | the golden-file contract (v1 and its additions), registry, check and verify |
 //! | - | [`determinism`] | ChaCha8 streams, tensor checksums, manifests |
@@ -25,6 +26,8 @@
 //! `reference-semantics.md <section>` (the reference implementations' formulas, constants and
 //! border rules, restated), `burn-notes.md` (measured facts about burn 0.22) and
 //! `conformance-v1.md` (the golden format) are committed under `docs/`.
+
+#![warn(missing_docs)]
 
 pub mod backend;
 pub mod conformance;
@@ -38,6 +41,7 @@ pub mod nn;
 pub mod ops;
 pub mod plots;
 pub mod protocol;
+pub mod results;
 pub mod train;
 
 pub use error::{Error, Result};

@@ -29,7 +29,7 @@ enum Command {
     /// Train and evaluate rows of the paper's Tables 2 and 3 (`reproduce M3`, `--table 2`).
     Reproduce(monodepth_repro::train::cli::ReproduceArgs),
     /// Write the results of every run of a profile into REPRODUCING.md, beside the paper's.
-    Report(monodepth_repro::train::cli::ReportArgs),
+    Report(monodepth_repro::results::cli::ReportArgs),
     /// The synthetic KITTI-like dataset: generate, verify, preview.
     #[command(subcommand)]
     Data(monodepth_repro::data::cli::DataCommand),
@@ -109,7 +109,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Report(args) => {
-            let outcome = monodepth_repro::train::report::report(&args)?;
+            let outcome = monodepth_repro::results::report::report(&args)?;
             for change in &outcome.records {
                 println!("{change}");
             }

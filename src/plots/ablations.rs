@@ -1,4 +1,4 @@
-//! The paper's ablations ([`crate::train::comparisons::COMPARISONS`]) as a forest-style
+//! The paper's ablations ([`crate::results::comparisons::COMPARISONS`]) as a forest-style
 //! plot: per comparison, the change of abs_rel when the method is switched on, the paper's
 //! and ours side by side, with zero marked. Our values are from one seed per row, so they
 //! carry no interval; the title says so.

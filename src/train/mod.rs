@@ -18,10 +18,7 @@
 //! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
 //! | [`fingerprint`] | the CPU features that pinned checksums depend on |
-//! | [`records`] | `results/<profile>/<row>/`: the committed small files of each run |
-//! | [`report`] | result tables and the scale-ratio plot in REPRODUCING.md |
-//! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
-//! | [`cli`] | `reproduce` and `report` |
+//! | [`cli`] | `reproduce` |
 //!
 //! # Determinism
 //! One run seed drives parameter initialisation (per-parameter ChaCha8 streams), the data
@@ -32,7 +29,6 @@
 
 pub mod checkpoint;
 pub mod cli;
-pub mod comparisons;
 pub mod config;
 pub mod config_file;
 pub mod data;
@@ -42,8 +38,6 @@ pub mod loss;
 pub mod model;
 pub mod oracle;
 pub mod plan;
-pub mod records;
-pub mod report;
 pub mod rows;
 pub mod run;
 pub mod run_dir;

@@ -3,9 +3,9 @@
 use std::collections::BTreeSet;
 
 use monodepth_repro::ops::metrics::DepthErrors;
-use monodepth_repro::train::comparisons::{COMPARISONS, Verdict, render};
+use monodepth_repro::results::comparisons::{COMPARISONS, Verdict, render};
 use monodepth_repro::train::evaluate::RunMetrics;
-use monodepth_repro::train::report::RowResult;
+use monodepth_repro::results::report::RowResult;
 use monodepth_repro::train::rows::all_rows;
 use monodepth_repro::train::run::RunChecksums;
 
@@ -120,7 +120,7 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
         .map(|r| if r.row.id == "M0" { r.clone() } else { RowResult { run: None, ..r.clone() } })
         .collect();
     assert_eq!(render(&only_m0), "", "no pair with both rows run: no table");
-    let section = monodepth_repro::train::report::render(&results, &[], "mini", &[]);
+    let section = monodepth_repro::results::report::render(&results, &[], "mini", &[]);
     assert!(section.contains("| | | O, constant depth | 0.500 |"), "{section}");
     assert!(section.contains("| | | O | 0.400 |"), "{section}");
 }

@@ -2,9 +2,9 @@
 //! bytes, other records other bytes, and each is a PNG of the size its layout gives.
 
 use monodepth_repro::plots::{ablations, loss_curves};
-use monodepth_repro::train::cli::ReportArgs;
+use monodepth_repro::results::cli::ReportArgs;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::report::report;
+use monodepth_repro::results::report::report;
 use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 

@@ -1,10 +1,10 @@
 //! `report` records the runs into `results/`, writes the results section between its markers
 //! from the records alone, idempotently, and the plot.
 
-use monodepth_repro::train::cli::ReportArgs;
+use monodepth_repro::results::cli::ReportArgs;
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, PoseInit};
-use monodepth_repro::train::records::RecordChange;
-use monodepth_repro::train::report::{begin_marker, end_marker, report};
+use monodepth_repro::results::records::RecordChange;
+use monodepth_repro::results::report::{begin_marker, end_marker, report};
 use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 

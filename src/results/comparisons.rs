@@ -7,7 +7,7 @@
 //! `change` names). The verdict compares the sign of the change only: one
 //! seed at 100 steps cannot resolve the paper's differences of a few thousandths.
 
-use crate::train::report::RowResult;
+use crate::results::report::RowResult;
 
 /// One ablation: `with` is `base` with one method changed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

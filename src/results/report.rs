@@ -1,7 +1,7 @@
 //! `monodepth-repro report`: the results of every run of a profile beside the paper's
-//! numbers and the paper's ablations ([`crate::train::comparisons`]), written into
+//! numbers and the paper's ablations ([`crate::results::comparisons`]), written into
 //! REPRODUCING.md between two markers, and the scale-ratio plot (the paper's Fig. 4) as a PNG.
-//! It first records the runs in `runs/` into `results/` ([`crate::train::records`]) and
+//! It first records the runs in `runs/` into `results/` ([`crate::results::records`]) and
 //! then reads `results/` only, so the tables need no weights and survive a fresh clone.
 //!
 //! The figures ([`crate::plots`]: Fig. 4's scale ratios, the loss curves of each table, the
@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 use crate::conformance::write::write_atomic;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
-use crate::train::cli::ReportArgs;
+use crate::results::cli::ReportArgs;
 use crate::train::config::group_name;
 use crate::train::evaluate::RunMetrics;
-use crate::train::records::{RecordChange, record_runs, sorted_subdirs};
+use crate::results::records::{RecordChange, record_runs, sorted_subdirs};
 use crate::train::rows::all_rows;
 use crate::train::run::{Divergence, RunChecksums, Timing};
 use crate::train::run_dir::{RunDir, RunState};
@@ -190,7 +190,7 @@ pub fn render(
             b.abs_rel, b.sq_rel, b.rmse, b.rmse_log, b.a1, b.a2, b.a3
         ));
     }
-    let comparisons = crate::train::comparisons::render(results);
+    let comparisons = crate::results::comparisons::render(results);
     if !comparisons.is_empty() {
         out.push('\n');
         out.push_str(&comparisons);
@@ -259,7 +259,7 @@ fn loss_curves(
         .map(|r| {
             let path = RunDir::new(results_dir.join(group).join(&r.row.id)).loss();
             let curve = if r.run.is_some() && path.is_file() {
-                crate::train::records::loss_totals(&path)?
+                crate::results::records::loss_totals(&path)?
             } else {
                 Vec::new()
             };
@@ -343,7 +343,7 @@ pub fn report(args: &ReportArgs) -> Result<ReportOutcome> {
         ),
         (
             crate::plots::ablations::figure(
-                &crate::train::comparisons::differences(&results),
+                &crate::results::comparisons::differences(&results),
                 &format!("The paper's ablations, runs `{group}`: paper vs ours"),
             )?,
             "The paper's ablations: change of abs_rel, paper vs ours",

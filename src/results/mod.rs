@@ -1,0 +1,16 @@
+//! What the runs found, kept and shown: the committed records of every run (`results/`), the
+//! report that renders them beside the paper's numbers into REPRODUCING.md, and the paper's
+//! ablations as pairs of rows. Nothing here trains; it reads run folders
+//! ([`crate::train::run_dir::RunDir`]) and records.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`records`] | `results/<group>/<row>/`: the committed small files of each run |
+//! | [`report`] | result tables and figures in REPRODUCING.md and `docs/` |
+//! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
+//! | [`cli`] | the arguments of `report` |
+
+pub mod cli;
+pub mod comparisons;
+pub mod records;
+pub mod report;
