@@ -16,6 +16,7 @@
 //! | 4-5, Tables 2-3 | [`train`] | the seeded training loop, checkpoints, evaluation |
 //! | 5, Tables 2-3 | [`results`] | the committed records, the report beside the paper's numbers, the ablation pairs |
 //! | 5, ablations | [`protocol`] | paired comparisons over seeds: intervals, verdicts, minimum detectable effect |
+//! | 5, truth diagnostics | [`diagnostics`] | errors on moving objects and occlusion edges vs the rest; mask agreement with the truth |
 //! | - | [`conformance`] | the golden-file contract (v1 and its additions), registry, check and verify |
 //! | - | [`determinism`] | ChaCha8 streams, tensor checksums, manifests |
 //! | - | [`plots`] | the report's figures |
@@ -33,6 +34,7 @@ pub mod backend;
 pub mod conformance;
 pub mod data;
 pub mod determinism;
+pub mod diagnostics;
 pub mod error;
 pub mod eval;
 pub mod experiment;

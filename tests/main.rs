@@ -6,6 +6,7 @@ mod data;
 mod data_geometry;
 mod depth_repr;
 mod determinism;
+mod diagnostics;
 mod eval;
 mod experiment;
 mod geometry;

@@ -1,0 +1,17 @@
+//! Truth diagnostics that only synthetic data allows (issue 17, item 7): the metrics of a
+//! row on a region of the image that the renderer knows (moving objects, occlusion
+//! boundaries) against the rest, and the agreement of a method's mask with the truth it
+//! stands for (auto-masking vs objects that move with the camera, the motion map vs the
+//! moving mask). Pure functions on host values; the report reads them beside the verdicts so
+//! that a disagreement with the paper can be explained.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`agreement`] | precision, recall and IoU of a predicted mask against a true one |
+//! | [`regions`] | depth errors inside and outside a region; depth edges as a region |
+
+pub mod agreement;
+pub mod regions;
+
+pub use agreement::{MaskAgreement, mask_agreement};
+pub use regions::{RegionErrors, depth_edges, region_errors};
