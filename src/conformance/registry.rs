@@ -11,8 +11,10 @@ use super::format::{ParamValue, Tolerance};
 use crate::error::{Error, Result};
 use crate::host::HostTensor;
 
-/// The families of conformance v1, in file order.
-pub const FAMILIES: [&str; 5] = ["depth_repr", "photometric", "geometry", "masks", "metrics"];
+/// The families of conformance v1, in file order. `loss` is an addition to v1: the first five
+/// families and their function ids are unchanged.
+pub const FAMILIES: [&str; 6] =
+    ["depth_repr", "photometric", "geometry", "masks", "metrics", "loss"];
 
 /// A parameter's default value as the contract states it.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -89,3 +89,97 @@ fn number_formatting_reads_back_exactly() {
 fn rand_bits(rng: &mut monodepth_repro::determinism::SeedRng) -> u32 {
     (monodepth_repro::determinism::uniform_f64(rng) * u32::MAX as f64) as u32
 }
+
+/// The function ids of the five families v1 started with, in file order, written by hand:
+/// additions to v1 (such as family `loss`) must leave them as they are.
+const V1_FUNCTION_IDS: [(&str, &[&str]); 5] = [
+    (
+        "depth_repr",
+        &[
+            "scaled_disparity_to_depth",
+            "disparity_to_depth",
+            "softplus_depth",
+            "depth_variance_loss",
+        ],
+    ),
+    (
+        "photometric",
+        &[
+            "ssim_loss",
+            "photometric_error",
+            "brightness_affine",
+            "weighted_ssim",
+            "depth_error_weight",
+            "mean_normalize",
+            "edge_aware_smoothness",
+        ],
+    ),
+    (
+        "geometry",
+        &[
+            "rot_from_axisangle",
+            "transformation_from_parameters",
+            "backproject_depth",
+            "transform_points",
+            "project_3d",
+            "bilinear_sample",
+            "inverse_warp",
+        ],
+    ),
+    (
+        "masks",
+        &[
+            "min_reprojection",
+            "auto_mask",
+            "depth_consistency_mask",
+            "uncertainty_loss",
+            "sqrt_sparsity",
+            "motion_smoothness",
+        ],
+    ),
+    ("metrics", &["eval_mask", "median_scaling", "depth_errors"]),
+];
+
+/// The function ids of family `loss`, the addition to v1, written by hand.
+const LOSS_FUNCTION_IDS: [&str; 7] = [
+    "invert_brightness",
+    "brightness_regularizer",
+    "dw_photometric_error",
+    "consistency_masked_mean",
+    "penalized_min_reprojection",
+    "normalize_motion_field",
+    "projection_validity",
+];
+
+/// The distinct function ids of a golden file, in order of first appearance.
+fn file_function_ids(family: &str) -> Vec<String> {
+    let file = GoldenFile::read(&goldens_dir().join(format!("{family}.json"))).unwrap();
+    let mut ids: Vec<String> = Vec::new();
+    for case in &file.cases {
+        if !ids.contains(&case.function) {
+            ids.push(case.function.clone());
+        }
+    }
+    ids
+}
+
+#[test]
+fn additions_to_v1_leave_the_original_function_ids_unchanged() {
+    let original: Vec<&str> = V1_FUNCTION_IDS.iter().map(|(family, _)| *family).collect();
+    assert_eq!(FAMILIES[..5], original[..], "the first five families, in file order");
+    assert_eq!(FAMILIES[5..], ["loss"], "families added to v1 come after the original five");
+    for (family, ids) in V1_FUNCTION_IDS {
+        assert_eq!(file_function_ids(family), ids, "{family}.json: the function ids of v1 changed");
+        let registered: Vec<&str> =
+            all_functions().iter().filter(|f| f.family == family).map(|f| f.id).collect();
+        assert_eq!(registered, ids, "{family}: the registry's ids of v1 changed");
+    }
+    assert_eq!(file_function_ids("loss"), LOSS_FUNCTION_IDS, "loss.json");
+    // No id is registered twice (an addition may not reuse an id of v1).
+    let mut every: Vec<&str> = all_functions().iter().map(|f| f.id).collect();
+    let total = every.len();
+    every.sort_unstable();
+    every.dedup();
+    assert_eq!(every.len(), total, "a function id is registered twice");
+    assert_eq!(total, 27 + LOSS_FUNCTION_IDS.len());
+}

@@ -15,9 +15,9 @@ const ANY4: [Option<usize>; 4] = [None, None, None, None];
 const ONE_CHANNEL: [Option<usize>; 4] = [None, Some(1), None, None];
 const MOTION: [Option<usize>; 4] = [None, Some(3), None, None];
 /// Selections and comparisons are exact: no arithmetic beyond one f32 addition.
-const EXACT: Tolerance = Tolerance { abs: 0.0, rel: 0.0 };
+pub(super) const EXACT: Tolerance = Tolerance { abs: 0.0, rel: 0.0 };
 /// `ln`, `sqrt` and means may differ by a few ulps between implementations.
-const ROUNDED: Tolerance = Tolerance { abs: 1e-6, rel: 1e-5 };
+pub(super) const ROUNDED: Tolerance = Tolerance { abs: 1e-6, rel: 1e-5 };
 /// The scale of monodepth2's tie-break noise, `1e-5 N(0,1)` (reference-semantics.md 4.1).
 const TIE_NOISE_SCALE: f64 = 1e-5;
 

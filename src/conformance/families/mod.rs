@@ -9,6 +9,7 @@ use crate::host::HostTensor;
 
 pub mod depth_repr;
 pub mod geometry;
+pub mod loss;
 pub mod masks;
 pub mod metrics;
 pub mod photometric;
@@ -21,6 +22,7 @@ pub fn functions(family: &str) -> Vec<FunctionSpec> {
     match family {
         "depth_repr" => depth_repr::functions(),
         "geometry" => geometry::functions(),
+        "loss" => loss::functions(),
         "masks" => masks::functions(),
         "metrics" => metrics::functions(),
         "photometric" => photometric::functions(),

@@ -19,8 +19,8 @@ const ANY4: [Option<usize>; 4] = [None, None, None, None];
 const ONE_CHANNEL: [Option<usize>; 4] = [None, Some(1), None, None];
 /// SSIM-based outputs amplify float32 rounding of the variances; 1e-5 absolute leaves room
 /// for another implementation's summation order.
-const SSIM_TOLERANCE: Tolerance = Tolerance { abs: 1e-5, rel: 1e-4 };
-const ELEMENTWISE_TOLERANCE: Tolerance = Tolerance { abs: 1e-6, rel: 1e-6 };
+pub(super) const SSIM_TOLERANCE: Tolerance = Tolerance { abs: 1e-5, rel: 1e-4 };
+pub(super) const ELEMENTWISE_TOLERANCE: Tolerance = Tolerance { abs: 1e-6, rel: 1e-6 };
 
 /// The functions of this family.
 pub fn functions() -> Vec<FunctionSpec> {
@@ -112,7 +112,7 @@ pub fn functions() -> Vec<FunctionSpec> {
 }
 
 /// Fails unless H and W (the last two dims) of input `name` are at least `min`.
-fn min_spatial(
+pub(super) fn min_spatial(
     args: &CaseArgs<'_>,
     name: &str,
     shape: &[usize],
@@ -130,7 +130,7 @@ fn min_spatial(
 }
 
 /// Fails unless every output value is finite (goldens hold no NaN or infinity).
-fn finite(args: &CaseArgs<'_>, name: &str, tensor: HostTensor) -> Result<HostTensor> {
+pub(super) fn finite(args: &CaseArgs<'_>, name: &str, tensor: HostTensor) -> Result<HostTensor> {
     match tensor.data.iter().position(|v| !v.is_finite()) {
         None => Ok(tensor),
         Some(index) => Err(args.error(format!(
