@@ -22,11 +22,11 @@
 //! | [`generate`], [`manifest`], [`io`] | writing a dataset atomically, its sha256 manifest |
 //! | [`truth`] | exact per-frame ground truth for geometry tests |
 //! | [`loader`], [`image`], [`resize`], [`augment`] | samples and batches for training and evaluation |
-//! | [`preview`], [`cli`] | colour-mapped previews; the `data` subcommand |
+//! | [`preview`], [`commands`] | colour-mapped previews; the `data` commands |
 
 pub mod augment;
 pub mod camera;
-pub mod cli;
+pub mod commands;
 pub mod generate;
 pub mod image;
 pub mod io;

@@ -14,9 +14,7 @@ pub const MAX_WIDTH: u32 = 2048;
 pub const MAX_HEIGHT: u32 = 1024;
 
 /// A named preset.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Profile {
     /// 5 short drives at 96x32: a few seconds; used by the tests.

@@ -8,9 +8,7 @@
 //! | [`records`] | `results/<group>/<row>/`: the committed small files of each run |
 //! | [`report`] | result tables and figures in REPRODUCING.md and `docs/` |
 //! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
-//! | [`cli`] | the arguments of `report` |
 
-pub mod cli;
 pub mod comparisons;
 pub mod records;
 pub mod report;

@@ -13,10 +13,9 @@ use std::path::{Path, PathBuf};
 use crate::conformance::write::write_atomic;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
-use crate::results::cli::ReportArgs;
-use crate::train::config::group_name;
-use crate::train::evaluate::RunMetrics;
 use crate::results::records::{RecordChange, record_runs, sorted_subdirs};
+use crate::train::config::{TrainProfile, group_name};
+use crate::train::evaluate::RunMetrics;
 use crate::train::rows::all_rows;
 use crate::train::run::{Divergence, RunChecksums, Timing};
 use crate::train::run_dir::{RunDir, RunState};
@@ -52,6 +51,31 @@ impl RowResult {
     pub fn constant_depth(&self) -> bool {
         self.run.as_ref().is_some_and(|(m, _, _)| m.metrics == m.constant_depth_baseline)
     }
+}
+
+/// The options of `report`, as the command line gives them.
+#[derive(Debug, Clone)]
+pub struct ReportOptions {
+    /// Which runs to report.
+    pub profile: TrainProfile,
+    /// Where the runs are (their small files are recorded into `--results` first); default
+    /// `runs` when it exists, else the report is made from the records alone. A folder
+    /// given here must exist.
+    pub runs: Option<PathBuf>,
+    /// Where the committed records of the runs are kept and read from.
+    pub results: PathBuf,
+    /// Report the runs made with `reproduce --steps N` (runs/<profile>-<N>steps/).
+    pub steps: Option<u64>,
+    /// Report the runs of this seed (another seed than the default's are in
+    /// runs/<profile>-seed<N>/).
+    pub seed: u64,
+    /// The markdown file whose results section is replaced.
+    pub out: PathBuf,
+    /// Where the scale-ratio plot is written.
+    pub figures: PathBuf,
+    /// Write `--out` and the plot even when they hold something `report` did not write (a
+    /// file without a results section is given one; a file that is not text is replaced).
+    pub force: bool,
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
@@ -284,7 +308,7 @@ pub struct ReportOutcome {
 ///
 /// # Errors
 /// Unreadable run files, an unwritable record or output.
-pub fn report(args: &ReportArgs) -> Result<ReportOutcome> {
+pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
     let standard = crate::train::config::TrainConfig::resolve_steps(args.profile);
     let group = group_name(args.profile, args.steps.filter(|&s| s != standard), args.seed);
     let runs = match &args.runs {

@@ -15,7 +15,7 @@ use crate::train::plan::{LossPlan, MotionTerm};
 pub const DEFAULT_RUN_SEED: u64 = 2021;
 
 /// How long and how large a run is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TrainProfile {
     /// A few steps at the smallest valid resolution (64x64) on the smoke dataset: the tests.

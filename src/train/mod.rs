@@ -18,7 +18,7 @@
 //! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
 //! | [`fingerprint`] | the CPU features that pinned checksums depend on |
-//! | [`cli`] | `reproduce` |
+//! | [`reproduce`] | the `reproduce` command: rows in turn, or the campaign as jobs |
 //!
 //! # Determinism
 //! One run seed drives parameter initialisation (per-parameter ChaCha8 streams), the data
@@ -28,7 +28,6 @@
 //! dimension (see `docs/burn-notes.md`).
 
 pub mod checkpoint;
-pub mod cli;
 pub mod config;
 pub mod config_file;
 pub mod data;
@@ -38,6 +37,7 @@ pub mod loss;
 pub mod model;
 pub mod oracle;
 pub mod plan;
+pub mod reproduce;
 pub mod rows;
 pub mod run;
 pub mod run_dir;

@@ -1,8 +1,8 @@
 //! A refused run leaves nothing behind; runs of another seed have their own folder; the
 //! commands that messages suggest work as printed.
 
-use monodepth_repro::train::cli::{ReproduceArgs, rerun_command};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::train::reproduce::{ReproduceOptions, rerun_command};
 use monodepth_repro::train::run::{Checkpoints, run_dir};
 use monodepth_repro::train::{RunOptions, TrainConfig, TrainProfile, run_row};
 
@@ -84,7 +84,7 @@ fn a_seed_7_run_beside_a_seed_2021_run_trains_and_keeps_both() {
 
 #[test]
 fn the_suggested_force_command_repeats_every_option_that_decides_the_run() {
-    let args = ReproduceArgs {
+    let args = ReproduceOptions {
         rows: vec!["R0".into()],
         table: None,
         profile: TrainProfile::Smoke,

@@ -25,14 +25,14 @@ fn an_existing_run_is_not_overwritten_without_force() {
 
 #[test]
 fn reproduce_names_a_finished_run_of_another_configuration_instead_of_keeping_it() {
-    use monodepth_repro::train::cli::{ReproduceArgs, reproduce};
+    use monodepth_repro::train::reproduce::{ReproduceOptions, reproduce};
     let runs = tempfile::tempdir().unwrap();
     let mut older = r0();
     older.optimizer.learning_rate = 2e-4; // as if an older version had resolved R0 so
     super::finished(&older, &super::options(runs.path(), Checkpoints::Off));
     let checksums = runs.path().join("smoke/R0/checksums.json");
     let before = std::fs::read(&checksums).unwrap();
-    let args = |force| ReproduceArgs {
+    let args = |force| ReproduceOptions {
         rows: vec!["R0".to_string()],
         table: None,
         profile: TrainProfile::Smoke,

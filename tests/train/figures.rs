@@ -2,9 +2,9 @@
 //! bytes, other records other bytes, and each is a PNG of the size its layout gives.
 
 use monodepth_repro::plots::{ablations, loss_curves};
-use monodepth_repro::results::cli::ReportArgs;
-use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::results::report::ReportOptions;
 use monodepth_repro::results::report::report;
+use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
@@ -48,7 +48,7 @@ fn report_draws_byte_identical_figures_from_the_records_alone() {
         super::finished(&config, &options);
     }
     let results = tempfile::tempdir().unwrap();
-    let args = |name: &str, runs_dir: Option<std::path::PathBuf>| ReportArgs {
+    let args = |name: &str, runs_dir: Option<std::path::PathBuf>| ReportOptions {
         profile: TrainProfile::Smoke,
         runs: runs_dir,
         results: results.path().to_path_buf(),

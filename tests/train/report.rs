@@ -1,10 +1,10 @@
 //! `report` records the runs into `results/`, writes the results section between its markers
 //! from the records alone, idempotently, and the plot.
 
-use monodepth_repro::results::cli::ReportArgs;
-use monodepth_repro::train::config::{DEFAULT_RUN_SEED, PoseInit};
 use monodepth_repro::results::records::RecordChange;
+use monodepth_repro::results::report::ReportOptions;
 use monodepth_repro::results::report::{begin_marker, end_marker, report};
+use monodepth_repro::train::config::{DEFAULT_RUN_SEED, PoseInit};
 use monodepth_repro::train::run::Checkpoints;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
@@ -49,7 +49,7 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     for file in ["config.json", "metrics.json", "checksums.json"] {
         std::fs::copy(runs.path().join("smoke/S0").join(file), s0_record.join(file)).unwrap();
     }
-    let args = ReportArgs {
+    let args = ReportOptions {
         profile: TrainProfile::Smoke,
         runs: Some(runs.path().to_path_buf()),
         results: results.path().to_path_buf(),
@@ -121,7 +121,7 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
 
     // The records alone make the report: a fresh clone has no runs/.
     let no_runs = tempfile::tempdir().unwrap();
-    let from_records = ReportArgs { runs: Some(no_runs.path().to_path_buf()), ..args.clone() };
+    let from_records = ReportOptions { runs: Some(no_runs.path().to_path_buf()), ..args.clone() };
     assert!(report(&from_records).unwrap().records.is_empty());
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first, "the records give the same section");
 

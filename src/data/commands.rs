@@ -1,37 +1,33 @@
-//! The `data` subcommand: `generate`, `verify` and `preview`.
+//! The `data` commands: `generate`, `verify` and `preview`. The binary parses the command
+//! line into a [`DataCommand`].
 
 use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::data::generate::generate;
-use crate::data::profile::{DEFAULT_SEED, Profile, parse_resolution};
+use crate::data::profile::Profile;
 use crate::error::Result;
 
 /// The dataset a command renders: profile, seed and resolution.
-#[derive(Debug, clap::Args)]
-pub struct DatasetArgs {
+#[derive(Debug, Clone)]
+pub struct DatasetOptions {
     /// Preset.
-    #[arg(long, value_enum, default_value = "smoke")]
     pub profile: Profile,
     /// Dataset seed.
-    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// RGB resolution WIDTHxHEIGHT (multiples of 32); ground truth is twice that.
-    #[arg(long, value_parser = parse_resolution)]
     pub resolution: Option<(u32, u32)>,
 }
 
 /// `monodepth-repro data <command>`.
-#[derive(Debug, clap::Subcommand)]
+#[derive(Debug, Clone)]
 pub enum DataCommand {
     /// Render a synthetic KITTI-format dataset.
     Generate {
         /// Which dataset.
-        #[command(flatten)]
-        dataset: DatasetArgs,
+        dataset: DatasetOptions,
         /// Output directory (must not exist, or be empty).
-        #[arg(long)]
         out: PathBuf,
     },
     /// Check every file of a dataset against its manifest.json.
@@ -42,16 +38,12 @@ pub enum DataCommand {
     /// Write a few RGB frames, colour-mapped depths and moving-object masks as PNGs.
     Preview {
         /// Which dataset.
-        #[command(flatten)]
-        dataset: DatasetArgs,
+        dataset: DatasetOptions,
         /// Output directory for the PNGs.
-        #[arg(long)]
         out: PathBuf,
         /// Number of drives to preview (one frame each).
-        #[arg(long, default_value_t = 4)]
         count: usize,
         /// Frame index to show of each drive.
-        #[arg(long, default_value_t = 5)]
         frame: u32,
     },
 }
@@ -59,7 +51,7 @@ pub enum DataCommand {
 /// Runs a `data` command; progress goes to stderr, results to stdout.
 pub fn run(cmd: DataCommand) -> Result<()> {
     match cmd {
-        DataCommand::Generate { dataset: DatasetArgs { profile, seed, resolution }, out } => {
+        DataCommand::Generate { dataset: DatasetOptions { profile, seed, resolution }, out } => {
             let spec = profile.spec(seed, resolution)?;
             let bar = ProgressBar::new(spec.frame_count() as u64);
             bar.set_style(
@@ -100,7 +92,7 @@ pub fn run(cmd: DataCommand) -> Result<()> {
             Ok(())
         }
         DataCommand::Preview {
-            dataset: DatasetArgs { profile, seed, resolution },
+            dataset: DatasetOptions { profile, seed, resolution },
             out,
             count,
             frame,

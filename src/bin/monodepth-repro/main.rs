@@ -10,6 +10,8 @@ use monodepth_repro::conformance::registry::{FAMILIES, check_family};
 use monodepth_repro::conformance::{check, table, verify, write};
 use monodepth_repro::error::EXIT_BAD_INPUT;
 
+mod args;
+
 /// Bit-deterministic reproduction harness for Kim & Kim (2021), "Revisiting Self-Supervised
 /// Monocular Depth Estimation".
 #[derive(Parser)]
@@ -27,12 +29,12 @@ enum Command {
         number: u32,
     },
     /// Train and evaluate rows of the paper's Tables 2 and 3 (`reproduce M3`, `--table 2`).
-    Reproduce(monodepth_repro::train::cli::ReproduceArgs),
+    Reproduce(args::ReproduceArgs),
     /// Write the results of every run of a profile into REPRODUCING.md, beside the paper's.
-    Report(monodepth_repro::results::cli::ReportArgs),
+    Report(args::ReportArgs),
     /// The synthetic KITTI-like dataset: generate, verify, preview.
     #[command(subcommand)]
-    Data(monodepth_repro::data::cli::DataCommand),
+    Data(args::DataArgs),
     /// Write or check the golden files of the conformance suite.
     Goldens {
         #[command(subcommand)]
@@ -99,17 +101,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             )
         }
         Command::Reproduce(args) if args.plan => {
-            for job in monodepth_repro::train::cli::plan(&args)? {
+            for job in monodepth_repro::train::reproduce::plan(&args.into())? {
                 println!("{job}");
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Reproduce(args) => {
-            monodepth_repro::train::cli::reproduce(&args)?;
+            monodepth_repro::train::reproduce::reproduce(&args.into())?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Report(args) => {
-            let outcome = monodepth_repro::results::report::report(&args)?;
+            let outcome = monodepth_repro::results::report::report(&args.into())?;
             for change in &outcome.records {
                 println!("{change}");
             }
@@ -120,7 +122,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Data(command) => {
-            monodepth_repro::data::cli::run(command)?;
+            monodepth_repro::data::commands::run(command.into())?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Goldens { action: GoldensAction::Write { family, dir } } => {

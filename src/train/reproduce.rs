@@ -1,4 +1,5 @@
-//! `monodepth-repro reproduce` and `monodepth-repro report`.
+//! `monodepth-repro reproduce`: train the selected rows in turn, or print them as a plan of
+//! independent jobs. The binary parses the command line into [`ReproduceOptions`].
 
 use std::path::PathBuf;
 
@@ -9,44 +10,34 @@ use crate::train::rows::{find_rows, table_rows};
 use crate::train::run::{Checkpoints, RunOptions, RunStatus, run_dir, run_row, stored_config_is};
 use crate::train::run_dir::RunDir;
 
-/// Arguments of `reproduce`.
-#[derive(Debug, clap::Args)]
-pub struct ReproduceArgs {
+/// The options of `reproduce`, as the command line gives them.
+#[derive(Debug, Clone)]
+pub struct ReproduceOptions {
     /// Row ids (`M3`, `ResNet-50`, ...); see `--table` for whole tables.
     pub rows: Vec<String>,
     /// Every row of paper table 2 or 3.
-    #[arg(long)]
     pub table: Option<u32>,
     /// Run size: smoke (seconds), mini (the reproduction), full (paper settings, real KITTI).
-    #[arg(long, value_enum, default_value = "mini")]
     pub profile: TrainProfile,
     /// Run seed (initialisation, data order, augmentation, tie noise); runs of another seed
     /// than the default are in runs/<profile>-seed<N>/.
-    #[arg(long, default_value_t = DEFAULT_RUN_SEED)]
     pub seed: u64,
     /// Data root (default: data/<preset>-<W>x<H>-seed<N>, generated when missing).
-    #[arg(long)]
     pub data: Option<PathBuf>,
     /// Where runs/<profile>/<row>/ are written.
-    #[arg(long, default_value = "runs")]
     pub runs: PathBuf,
     /// Train this many steps (at least 1) instead of the profile's (results go to
     /// runs/<profile>-<N>steps/).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
     /// Continue unfinished runs from their last checkpoint.
-    #[arg(long)]
     pub resume: bool,
     /// Train again even if a run directory exists (it is replaced).
-    #[arg(long)]
     pub force: bool,
     /// Print the campaign as independent jobs instead of training: one line per row and
     /// seed, each a complete `reproduce` command (with `--resume`), for a job array or any
     /// runner that executes lines (see REPRODUCING.md, "Campaigns on a scheduler").
-    #[arg(long)]
     pub plan: bool,
     /// With `--plan`: this many run seeds, from `--seed` upward (`--seed`, `--seed` + 1, ...).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub seeds: u64,
 }
 
@@ -54,7 +45,7 @@ pub struct ReproduceArgs {
 ///
 /// # Errors
 /// No row and no table, an unknown row id (the valid ids are listed), a bad table number.
-pub fn selected_rows(args: &ReproduceArgs) -> Result<Vec<TableRow>> {
+pub fn selected_rows(args: &ReproduceOptions) -> Result<Vec<TableRow>> {
     let mut rows = find_rows(&args.rows)?;
     if let Some(table) = args.table {
         rows.extend(table_rows(table)?);
@@ -75,7 +66,7 @@ pub fn selected_rows(args: &ReproduceArgs) -> Result<Vec<TableRow>> {
 /// The first row that fails for another reason stops the invocation; a diverging row is
 /// reported at once, the others still run, and the invocation then fails naming every
 /// diverged row.
-pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
+pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
     if args.plan {
         return Err(Error::invalid(
             "--plan",
@@ -228,18 +219,18 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
 /// The `reproduce` command line that trains `row` as `args` does, with `flag` added: every
 /// option that decides the run's folder or data is repeated, so the command works as printed
 /// and touches only that row's run.
-pub fn rerun_command(args: &ReproduceArgs, row: &str, flag: &str) -> String {
+pub fn rerun_command(args: &ReproduceOptions, row: &str, flag: &str) -> String {
     job_command(args, row, args.seed, flag)
 }
 
-/// The campaign of `args` as independent jobs ([`ReproduceArgs::plan`]): for each of the
+/// The campaign of `args` as independent jobs ([`ReproduceOptions::plan`]): for each of the
 /// `--seeds` seeds from `--seed` upward, every selected row, each line a complete command
 /// that trains that row with that seed (`--resume`, or `--force` when given). Lines are seed
 /// by seed in table order, so the first finished jobs make whole tables of the first seed.
 ///
 /// # Errors
 /// As [`selected_rows`]; a seed range past `u64::MAX`.
-pub fn plan(args: &ReproduceArgs) -> Result<Vec<String>> {
+pub fn plan(args: &ReproduceOptions) -> Result<Vec<String>> {
     let rows = selected_rows(args)?;
     let flag = if args.force { "--force" } else { "--resume" };
     let last = args.seed.checked_add(args.seeds - 1).ok_or_else(|| {
@@ -258,7 +249,7 @@ pub fn plan(args: &ReproduceArgs) -> Result<Vec<String>> {
 
 /// The `reproduce` command of `row` with `seed` and `flag`, repeating the options of `args`
 /// that decide the run's folder or data.
-fn job_command(args: &ReproduceArgs, row: &str, seed: u64, flag: &str) -> String {
+fn job_command(args: &ReproduceOptions, row: &str, seed: u64, flag: &str) -> String {
     let mut command =
         format!("monodepth-repro reproduce {} --profile {}", shell_word(row), args.profile.name());
     if seed != DEFAULT_RUN_SEED {

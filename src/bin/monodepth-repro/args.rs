@@ -1,0 +1,223 @@
+//! The command line's clap types and their conversion into the library's plain options.
+
+use std::path::PathBuf;
+
+use monodepth_repro::data::commands::{DataCommand, DatasetOptions};
+use monodepth_repro::data::profile::{DEFAULT_SEED, Profile, parse_resolution};
+use monodepth_repro::results::report::ReportOptions;
+use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainProfile};
+use monodepth_repro::train::reproduce::ReproduceOptions;
+
+/// A training profile on the command line ([`TrainProfile`]).
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum TrainProfileArg {
+    /// A few steps at the smallest valid resolution (64x64) on the smoke dataset: the tests.
+    Smoke,
+    /// The reproduction on the mini dataset (224x64, batch 4).
+    Mini,
+    /// The paper's settings (640x192, batch 12, 20 epochs) for real KITTI on a bigger machine.
+    Full,
+}
+
+impl From<TrainProfileArg> for TrainProfile {
+    fn from(p: TrainProfileArg) -> TrainProfile {
+        match p {
+            TrainProfileArg::Smoke => TrainProfile::Smoke,
+            TrainProfileArg::Mini => TrainProfile::Mini,
+            TrainProfileArg::Full => TrainProfile::Full,
+        }
+    }
+}
+
+/// A synthetic dataset preset on the command line ([`Profile`]).
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum DataProfileArg {
+    /// 5 short drives at 96x32: a few seconds; used by the tests.
+    Smoke,
+    /// The mini reproduction's dataset.
+    Mini,
+}
+
+impl From<DataProfileArg> for Profile {
+    fn from(p: DataProfileArg) -> Profile {
+        match p {
+            DataProfileArg::Smoke => Profile::Smoke,
+            DataProfileArg::Mini => Profile::Mini,
+        }
+    }
+}
+
+/// The arguments of `reproduce` ([`ReproduceOptions`]).
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// Row ids (`M3`, `ResNet-50`, ...); see `--table` for whole tables.
+    pub rows: Vec<String>,
+    /// Every row of paper table 2 or 3.
+    #[arg(long)]
+    pub table: Option<u32>,
+    /// Run size: smoke (seconds), mini (the reproduction), full (paper settings, real KITTI).
+    #[arg(long, value_enum, default_value = "mini")]
+    pub profile: TrainProfileArg,
+    /// Run seed (initialisation, data order, augmentation, tie noise); runs of another seed
+    /// than the default are in runs/<profile>-seed<N>/.
+    #[arg(long, default_value_t = DEFAULT_RUN_SEED)]
+    pub seed: u64,
+    /// Data root (default: data/<preset>-<W>x<H>-seed<N>, generated when missing).
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// Where runs/<profile>/<row>/ are written.
+    #[arg(long, default_value = "runs")]
+    pub runs: PathBuf,
+    /// Train this many steps (at least 1) instead of the profile's (results go to
+    /// runs/<profile>-<N>steps/).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub steps: Option<u64>,
+    /// Continue unfinished runs from their last checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+    /// Train again even if a run directory exists (it is replaced).
+    #[arg(long)]
+    pub force: bool,
+    /// Print the campaign as independent jobs instead of training: one line per row and
+    /// seed, each a complete `reproduce` command (with `--resume`), for a job array or any
+    /// runner that executes lines (see REPRODUCING.md, "Campaigns on a scheduler").
+    #[arg(long)]
+    pub plan: bool,
+    /// With `--plan`: this many run seeds, from `--seed` upward (`--seed`, `--seed` + 1, ...).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub seeds: u64,
+}
+
+impl From<ReproduceArgs> for ReproduceOptions {
+    fn from(a: ReproduceArgs) -> ReproduceOptions {
+        ReproduceOptions {
+            rows: a.rows,
+            table: a.table,
+            profile: a.profile.into(),
+            seed: a.seed,
+            data: a.data,
+            runs: a.runs,
+            steps: a.steps,
+            resume: a.resume,
+            force: a.force,
+            plan: a.plan,
+            seeds: a.seeds,
+        }
+    }
+}
+
+/// The arguments of `report` ([`ReportOptions`]).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReportArgs {
+    /// Which runs to report.
+    #[arg(long, value_enum, default_value = "mini")]
+    pub profile: TrainProfileArg,
+    /// Where the runs are (their small files are recorded into `--results` first); default
+    /// `runs` when it exists, else the report is made from the records alone. A folder
+    /// given here must exist.
+    #[arg(long)]
+    pub runs: Option<PathBuf>,
+    /// Where the committed records of the runs are kept and read from.
+    #[arg(long, default_value = "results")]
+    pub results: PathBuf,
+    /// Report the runs made with `reproduce --steps N` (runs/<profile>-<N>steps/).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub steps: Option<u64>,
+    /// Report the runs of this seed (another seed than the default's are in
+    /// runs/<profile>-seed<N>/).
+    #[arg(long, default_value_t = DEFAULT_RUN_SEED)]
+    pub seed: u64,
+    /// The markdown file whose results section is replaced.
+    #[arg(long, default_value = "REPRODUCING.md")]
+    pub out: PathBuf,
+    /// Where the scale-ratio plot is written.
+    #[arg(long, default_value = "docs")]
+    pub figures: PathBuf,
+    /// Write `--out` and the plot even when they hold something `report` did not write (a
+    /// file without a results section is given one; a file that is not text is replaced).
+    #[arg(long)]
+    pub force: bool,
+}
+
+impl From<ReportArgs> for ReportOptions {
+    fn from(a: ReportArgs) -> ReportOptions {
+        ReportOptions {
+            profile: a.profile.into(),
+            runs: a.runs,
+            results: a.results,
+            steps: a.steps,
+            seed: a.seed,
+            out: a.out,
+            figures: a.figures,
+            force: a.force,
+        }
+    }
+}
+
+/// The dataset a command renders: profile, seed and resolution.
+#[derive(Debug, clap::Args)]
+pub struct DatasetArgs {
+    /// Preset.
+    #[arg(long, value_enum, default_value = "smoke")]
+    pub profile: DataProfileArg,
+    /// Dataset seed.
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub seed: u64,
+    /// RGB resolution WIDTHxHEIGHT (multiples of 32); ground truth is twice that.
+    #[arg(long, value_parser = parse_resolution)]
+    pub resolution: Option<(u32, u32)>,
+}
+
+/// `monodepth-repro data <command>`.
+#[derive(Debug, clap::Subcommand)]
+pub enum DataArgs {
+    /// Render a synthetic KITTI-format dataset.
+    Generate {
+        /// Which dataset.
+        #[command(flatten)]
+        dataset: DatasetArgs,
+        /// Output directory (must not exist, or be empty).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Check every file of a dataset against its manifest.json.
+    Verify {
+        /// Dataset root.
+        dir: PathBuf,
+    },
+    /// Write a few RGB frames, colour-mapped depths and moving-object masks as PNGs.
+    Preview {
+        /// Which dataset.
+        #[command(flatten)]
+        dataset: DatasetArgs,
+        /// Output directory for the PNGs.
+        #[arg(long)]
+        out: PathBuf,
+        /// Number of drives to preview (one frame each).
+        #[arg(long, default_value_t = 4)]
+        count: usize,
+        /// Frame index to show of each drive.
+        #[arg(long, default_value_t = 5)]
+        frame: u32,
+    },
+}
+
+impl From<DatasetArgs> for DatasetOptions {
+    fn from(a: DatasetArgs) -> DatasetOptions {
+        DatasetOptions { profile: a.profile.into(), seed: a.seed, resolution: a.resolution }
+    }
+}
+
+impl From<DataArgs> for DataCommand {
+    fn from(a: DataArgs) -> DataCommand {
+        match a {
+            DataArgs::Generate { dataset, out } => {
+                DataCommand::Generate { dataset: dataset.into(), out }
+            }
+            DataArgs::Verify { dir } => DataCommand::Verify { dir },
+            DataArgs::Preview { dataset, out, count, frame } => {
+                DataCommand::Preview { dataset: dataset.into(), out, count, frame }
+            }
+        }
+    }
+}
