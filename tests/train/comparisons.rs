@@ -4,8 +4,8 @@ use std::collections::BTreeSet;
 
 use monodepth_repro::ops::metrics::DepthErrors;
 use monodepth_repro::results::comparisons::{COMPARISONS, Verdict, render};
-use monodepth_repro::train::evaluate::RunMetrics;
 use monodepth_repro::results::report::RowResult;
+use monodepth_repro::train::evaluate::RunMetrics;
 use monodepth_repro::train::rows::all_rows;
 use monodepth_repro::train::run::RunChecksums;
 
