@@ -1,7 +1,8 @@
 //! A finished mini row's test metrics evaluated two ways: with the batch norms' running
 //! statistics (how `reproduce` evaluates) and with each test batch's own statistics. A large
 //! gap says the running statistics do not describe the trained network: the diagnosis behind
-//! REPRODUCING.md difference 43 (EfficientNet's batch norm momentum on the mini profile).
+//! DIFFERENCE(efficientnet-bn-momentum-mini) (EfficientNet's batch norm momentum on the mini
+//! profile, `docs/differences.md`).
 //!
 //! ```text
 //! cargo run --release --example bn_statistics -- ROW

@@ -1,6 +1,6 @@
 //! Trains a row on the mini profile with ground truth in place of one network (the oracle
-//! of `train::oracle`), evaluating every few steps: the diagnostic of REPRODUCING.md
-//! section 6 (findings).
+//! of `train::oracle`), evaluating every few steps: the diagnostic of `docs/notes.md`
+//! ("Before the warm-up") behind the findings of REPRODUCING.md.
 //!
 //! ```text
 //! cargo run --release --example oracle_training -- ROW STEPS poses|depth|none [SCALE] [EVERY]

@@ -1,5 +1,5 @@
 //! Probes of the photometric loss's pose signal on the synthetic data, with the exact
-//! ground-truth depth in place of the depth network (REPRODUCING.md section 6, findings).
+//! ground-truth depth in place of the depth network (REPRODUCING.md, findings).
 //!
 //! ```text
 //! cargo run --release --example pose_probe -- landscape [DATA]

@@ -1,12 +1,13 @@
 //! Trains a mini row with one named change to its resolved configuration, into its own
-//! folder: the experiments behind REPRODUCING.md section 6 that test a choice of section 5
-//! before it becomes the rows' configuration.
+//! folder: the experiments behind the findings (REPRODUCING.md, `docs/notes.md`) that test a
+//! choice of `docs/differences.md` before it becomes the rows' configuration.
 //!
 //! ```text
 //! cargo run --release --example variant -- ROW VARIANT
 //! ```
 //! VARIANT: `depth-clamp=MIN` (softplus or plain-disparity depth clamped to `[MIN, 100]`;
-//! `depth-clamp=0.1` is the softplus rows' configuration before difference 29 dropped it) or
+//! `depth-clamp=0.1` is the softplus rows' configuration before
+//! DIFFERENCE(softplus-unclamped) dropped it) or
 //! `no-depth-clamp` (plain disparity's sigmoid unclamped; softplus as configured). The run goes to
 //! `runs/mini-variant-<VARIANT>/<ROW>/` with the usual outputs (metrics, checksums, loss
 //! curve) and uses the row's shared pose warm-up from `runs/mini/warmup/` (trained when

@@ -73,7 +73,8 @@ pub struct EvalReport {
 }
 
 /// Bilinear resize with half-pixel centres and edge clamping (OpenCV `INTER_LINEAR`,
-/// PyTorch `interpolate(bilinear, align_corners=False)` up to rounding).
+/// PyTorch `interpolate(bilinear, align_corners=False)` up to rounding): our own
+/// implementation, in f32 with f64 coordinates (DIFFERENCE(eval-resize-bilinear)).
 ///
 /// # Formula
 /// ```text

@@ -26,7 +26,11 @@
 //! # References cited in the docs
 //! `reference-semantics.md <section>` (the reference implementations' formulas, constants and
 //! border rules, restated), `burn-notes.md` (measured facts about burn 0.22) and
-//! `conformance-v1.md` (the golden format) are committed under `docs/`.
+//! `conformance-v1.md` (the golden format) are committed under `docs/`, with
+//! `differences.md`: every difference from the paper and the reference implementations under
+//! a slug, which the code that makes the choice cites (for example
+//! DIFFERENCE(softplus-unclamped) in [`train::plan`]); `tests/docs.rs` checks the citations
+//! against the headings, both ways.
 
 #![warn(missing_docs)]
 

@@ -7,6 +7,7 @@ mod data_geometry;
 mod depth_repr;
 mod determinism;
 mod diagnostics;
+mod docs;
 mod eval;
 mod experiment;
 mod geometry;

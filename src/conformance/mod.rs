@@ -1,5 +1,5 @@
 //! The golden-file contract, conformance suite v1 (`docs/conformance-v1.md`, restated in
-//! REPRODUCING.md).
+//! `docs/contract.md`).
 //!
 //! - [`format`]: the file format, its reader (errors name file, case and field) and its
 //!   reproducible writer;

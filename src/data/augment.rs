@@ -9,7 +9,8 @@
 //!
 //! # Difference
 //! torchvision's `ColorJitter` on PIL images (monodepth2) rounds to uint8 after every op; we
-//! stay in f32 and clamp to [0, 1] after every op, as torchvision does on tensors.
+//! stay in f32 and clamp to [0, 1] after every op, as torchvision does on tensors
+//! (DIFFERENCE(resize-area-jitter-float)).
 
 use crate::data::image::RgbImage;
 use crate::determinism::{SeedRng, rng, uniform_f64, uniform_range_f32};

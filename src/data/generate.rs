@@ -1,5 +1,6 @@
 //! Writes a synthetic dataset to disk: every frame's files, calibration, poses, splits,
-//! `dataset.json` and the manifest.
+//! `dataset.json` and the manifest. The reproduction trains and evaluates on this dataset
+//! in place of KITTI raw, in KITTI raw's layout (DIFFERENCE(synthetic-dataset)).
 //!
 //! Frames are rendered in parallel (rayon); each frame is a pure function of the spec, so
 //! the bytes do not depend on the thread count. The dataset is assembled in a hidden sibling

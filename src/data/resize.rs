@@ -9,9 +9,9 @@
 //! pixel). Computed in f64, stored as f32; a fixed summation order makes it deterministic.
 //!
 //! # Difference
-//! monodepth2 resizes with PIL's Lanczos (`ANTIALIAS`, reference-semantics.md 8.4). The area
-//! filter has no ringing and is exactly reproducible; for the synthetic dataset at its native
-//! resolution no resize happens at all.
+//! monodepth2 resizes with PIL's Lanczos (`ANTIALIAS`, reference-semantics.md 8.4;
+//! DIFFERENCE(resize-area-jitter-float)). The area filter has no ringing and is exactly
+//! reproducible; for the synthetic dataset at its native resolution no resize happens at all.
 
 use crate::data::image::RgbImage;
 

@@ -117,7 +117,8 @@ fn reflect_pad(x: Tensor<4>) -> Tensor<4> {
 /// x = 88.7 that exponential is infinite in f32 and its backward multiplies the zero
 /// gradient of the unselected branch by it, so the whole network's gradient becomes NaN
 /// with every forward value finite. That was the divergence of the plain-disparity and
-/// softplus rows (REPRODUCING.md section 6). The exponential here only sees `min(x, 0)`.
+/// softplus rows (`docs/notes.md`, "Before the warm-up"). The exponential here only sees
+/// `min(x, 0)` (DIFFERENCE(elu-own)).
 pub fn elu(x: Tensor<4>, alpha: f64) -> Tensor<4> {
     let positive = x.clone().greater_elem(0.0);
     let negative = x.clone().clamp_max(0.0).exp().sub_scalar(1.0).mul_scalar(alpha);

@@ -12,7 +12,7 @@
 //!
 //! # Kernels
 //! burn's `deform_conv2d` backward on flex is a scalar single-threaded loop (see
-//! `REPRODUCING.md (section 4, Networks)` for the measured numbers). The default,
+//! `docs/notes.md`, "2026-12-12: network bench numbers", for the measured numbers). The default,
 //! [`super::deform_kernel::deform_conv2d_shared_corners`], shares the bilinear corners of each
 //! tap across channels and has a hand-written backward; [`deform_conv2d_composed`] gathers all
 //! taps with one bilinear `grid_sample_2d` (zeros outside the image) and contracts them with

@@ -10,12 +10,17 @@
 //! extra pixel at the end), computed from the actual input. The two agree whenever the input of
 //! every strided layer is even, which holds for every input size that is a multiple of 32 under
 //! the dynamic rule; the static form fixed at B1/B2/B4's native sizes (240, 260, 380 reach odd
-//! sizes) would pad some strided layers of a 192x640 input differently. DIFFERENCE: documented
-//! in REPRODUCING.md (section 4, Networks).
+//! sizes) would pad some strided layers of a 192x640 input differently
+//! (DIFFERENCE(network-details), with the details in `docs/networks.md`).
+//!
+//! # Input normalisation
+//! monodepth2's `(x - 0.45) / 0.225`, as for the ResNets, instead of efficientnet_pytorch's
+//! ImageNet per-channel statistics (DIFFERENCE(network-details)).
 //!
 //! # Stochastic depth: off
 //! efficientnet_pytorch's drop-connect (rate 0.2 scaled by block index) is not applied: the
-//! paper does not mention it and it would need a second random stream in training. DIFFERENCE.
+//! paper does not mention it and it would need a second random stream in training
+//! (DIFFERENCE(network-details)).
 //!
 //! # Feature taps
 //! The encoder returns the output of the last block of stages 1, 2, 3, 5 and 6 (one map per
@@ -101,9 +106,9 @@ impl EfficientNetConfig {
     }
 
     /// The same network with batch norm momentum `momentum` (PyTorch convention: the weight of
-    /// the newest batch in the running statistics). DIFFERENCE from efficientnet_pytorch when
-    /// not [`BN_MOMENTUM`]: the mini profile's short from-scratch training uses 0.1
-    /// (REPRODUCING.md, difference 43).
+    /// the newest batch in the running statistics). A difference from efficientnet_pytorch
+    /// when not [`BN_MOMENTUM`]: the mini profile's short from-scratch training uses 0.1
+    /// (DIFFERENCE(efficientnet-bn-momentum-mini)).
     pub fn with_bn_momentum(mut self, momentum: f64) -> Self {
         self.bn_momentum = momentum;
         self

@@ -5,7 +5,8 @@
 //! first touched (measured: two builds with the same `device.seed` differed while other tests
 //! ran). [`SeededInit::init_seeded`] therefore replaces every parameter with values drawn from
 //! its own stream `rng(seed, "nn/init/<stream>/<module path>", 0)`: a parameter's value depends
-//! only on the seed, the stream name and its path, never on order or on other threads.
+//! only on the seed, the stream name and its path, never on order or on other threads
+//! (DIFFERENCE(network-details)).
 //!
 //! # Rules (the reference implementations' initialisation)
 //! | parameter | value |

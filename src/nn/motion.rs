@@ -4,10 +4,12 @@
 //! resolution.
 //!
 //! # Differences
-//! - Initialisation: PyTorch/burn defaults instead of TF-slim's Xavier weights and zero biases.
+//! - Initialisation: PyTorch/burn defaults instead of TF-slim's Xavier weights and zero biases
+//!   (DIFFERENCE(network-details)).
 //! - The learned scales are constrained in the forward pass, `s = relu(v - 0.001) + 0.001`
 //!   (DML's own form of the constraint), instead of projecting the variable after each update;
-//!   the forward values agree, the gradient is zero while `v < 0.001`.
+//!   the forward values agree, the gradient is zero while `v < 0.001`
+//!   (DIFFERENCE(network-details)).
 //! - The intrinsics head (unused unless `learn_intrinsics`) is not built.
 
 use burn::module::{Module, Param};

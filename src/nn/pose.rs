@@ -14,7 +14,8 @@ use crate::nn::resnet::{ResNetConfig, ResNetEncoder};
 
 /// monodepth2's output scaling of the pose decoder.
 pub const POSE_SCALE: f64 = 0.01;
-/// Scaling inside the brightness parameterisation `a = exp(0.01 x)`, `b = 0.01 tanh(y)`.
+/// Scaling inside the brightness parameterisation `a = exp(0.01 x)`, `b = 0.01 tanh(y)`: a
+/// harness choice, exactly `a = 1`, `b = 0` at the start (DIFFERENCE(brightness-exp-tanh)).
 pub const BRIGHTNESS_SCALE: f64 = 0.01;
 /// Frames stacked at the pose encoder's input.
 pub const POSE_FRAMES: usize = 2;

@@ -1,5 +1,7 @@
 //! Shape assertions shared by the pure functions. Each panics with a message that names the
-//! function, the argument and the shapes involved.
+//! function, the argument and the shapes involved. These are checks the references do not
+//! make; the golden adapters return the crate error for the same inputs
+//! (DIFFERENCE(input-checks)).
 
 use burn::tensor::Tensor;
 

@@ -68,7 +68,8 @@ pub fn scaled_disparity_to_depth(
 /// Paper eq. 1 (reference-semantics.md 1.2).
 ///
 /// # Difference
-/// None here; which activation produces `disp` is a training choice (REPRODUCING.md).
+/// None here; which activation produces `disp` is a training choice
+/// (DIFFERENCE(disparity-sigmoid-clamped)).
 pub fn disparity_to_depth(disp: Tensor<4>) -> Tensor<4> {
     check::channels("disparity_to_depth", "disp", &disp, 1);
     disp.recip()
@@ -95,7 +96,8 @@ pub fn disparity_to_depth(disp: Tensor<4>) -> Tensor<4> {
 /// paper eq. 3. The threshold form is PyTorch's `Softplus(beta=1, threshold=20)`.
 ///
 /// # Difference
-/// None (TF's threshold differs only below float32 precision).
+/// None (TF's threshold differs only below float32 precision;
+/// DIFFERENCE(softplus-threshold-20)).
 pub fn softplus_depth(x: Tensor<4>) -> Tensor<4> {
     check::channels("softplus_depth", "x", &x, 1);
     let above = x.clone().greater_elem(SOFTPLUS_THRESHOLD);
@@ -127,7 +129,9 @@ pub fn softplus_depth(x: Tensor<4>) -> Tensor<4> {
 ///
 /// # Difference
 /// The reference stacks the depths of both frames of a pair; here the caller decides what
-/// goes into the batch. Reductions run dimension by dimension (deterministic).
+/// goes into the batch (DIFFERENCE(variance-loss-batch-as-given)). Reductions run dimension
+/// by dimension (deterministic). The loss is a `[1]` tensor, not a scalar: burn has no
+/// rank-0 tensor (DIFFERENCE(scalars-rank-one)).
 pub fn depth_variance_loss(depth: Tensor<4>) -> Tensor<1> {
     check::channels("depth_variance_loss", "depth", &depth, 1);
     let mu = mean_all(depth.clone()).reshape([1, 1, 1, 1]);

@@ -27,7 +27,7 @@ pub const KITTI_NORMALISED_K: [f64; 4] = [0.58, 1.92, 0.5, 0.5];
 pub enum CornerAlignment {
     /// -1 and +1 are the centres of the first and last pixel: `x = (g + 1) / 2 * (W - 1)`
     /// (PyTorch `align_corners=True`, the default before 1.3; exact for monodepth2's
-    /// normalisation).
+    /// normalisation). The harness's default (DIFFERENCE(align-corners-default-true)).
     Aligned,
     /// -1 and +1 are the outer edges of the image: `x = ((g + 1) * W - 1) / 2` (PyTorch
     /// `align_corners=False`, the default from 1.3 on, which the paper's PyTorch 1.4 used).
@@ -48,7 +48,7 @@ pub enum Padding {
 /// `width` x `height`: `fx = 0.58 W`, `fy = 1.92 H`, `cx = 0.5 W`, `cy = 0.5 H`.
 ///
 /// The inverse is the analytic one in f64, cast once (the reference uses float32 `pinv`;
-/// the two differ by about 1e-7 relative).
+/// the two differ by about 1e-7 relative): DIFFERENCE(inv-k-analytic-f64).
 pub fn kitti_intrinsics(width: usize, height: usize) -> ([f32; 16], [f32; 16]) {
     let [fx, fy, cx, cy] = KITTI_NORMALISED_K;
     // The reference scales in float32: round each entry to f32 first.
@@ -113,7 +113,7 @@ fn constant<const D: usize>(
 /// # Difference
 /// theta = sqrt(max(|v|^2, 1e-30)): identical values for |v| >= 1e-15 (and R = I exactly at
 /// v = 0), but a zero gradient at v = 0 where PyTorch's norm also gives 0 and a plain sqrt
-/// would give NaN.
+/// would give NaN: DIFFERENCE(rotation-angle-floor).
 pub fn rot_from_axisangle(axisangle: Tensor<3>) -> Tensor<3> {
     let [b, one, three] = axisangle.dims();
     assert!(
@@ -436,7 +436,10 @@ pub fn projection_validity(grid: Tensor<4>, z: Tensor<4>) -> Tensor<4, Bool> {
 /// 6.3); computed by burn's `grid_sample_2d`.
 ///
 /// # Difference
-/// The convention is explicit; monodepth2 inherits PyTorch's version-dependent default.
+/// The convention is explicit; monodepth2 inherits PyTorch's version-dependent default
+/// (DIFFERENCE(align-corners-default-true)). The sampling is burn's `grid_sample_2d`, whose
+/// forward interpolates in f64 on flex and its autodiff path in f32
+/// (DIFFERENCE(grid-sample-burn)).
 pub fn bilinear_sample(
     image: Tensor<4>,
     grid: Tensor<4>,
@@ -477,7 +480,7 @@ pub fn bilinear_sample(
 /// monodepth2 `trainer.py Trainer.generate_images_pred` (reference-semantics.md 3.1, 6.3).
 ///
 /// # Difference
-/// The sampling convention is a parameter (REPRODUCING.md, differences).
+/// The sampling convention is a parameter (DIFFERENCE(align-corners-default-true)).
 pub fn inverse_warp(
     source: Tensor<4>,
     depth: Tensor<4>,

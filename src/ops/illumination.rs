@@ -53,7 +53,7 @@ pub fn invert_brightness<const D: usize>(a: Tensor<D>, b: Tensor<D>) -> (Tensor<
 ///
 /// # Difference
 /// The weight (1e-2) and its place inside the smoothness weight are training choices
-/// (REPRODUCING.md); this is the unweighted term of one pair.
+/// (DIFFERENCE(brightness-exp-tanh)); this is the unweighted term of one pair.
 pub fn brightness_regularizer(a: Tensor<2>, b: Tensor<2>) -> Tensor<1> {
     check::same_shape("brightness_regularizer", ("a", &a), ("b", &b));
     mean_all(a.sub_scalar(1.0).powi_scalar(2) + b.powi_scalar(2))
@@ -82,7 +82,7 @@ pub fn brightness_regularizer(a: Tensor<2>, b: Tensor<2>) -> Tensor<1> {
 /// # Difference
 /// DML's weighted SSIM covers the valid region only; here its inputs are reflection-padded
 /// to full size like monodepth2's SSIM, so that it can enter the per-pixel minimum over
-/// sources (REPRODUCING.md, difference 33).
+/// sources (DIFFERENCE(dw-ssim-full-size)).
 pub fn dw_photometric_error(
     warped: Tensor<4>,
     target: Tensor<4>,

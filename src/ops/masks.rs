@@ -14,7 +14,8 @@ use super::reduce::mean_all;
 
 /// The epsilon in the denominator of the L1/2 sparsity, `a / (m + eps)` (DML's 1e-24).
 pub const SPARSITY_EPS: f32 = 1e-24;
-/// The epsilon under the square root of the group smoothness (DML's 1e-24).
+/// The epsilon under the square root of the group smoothness (DML's 1e-24): a constant field
+/// has smoothness 1e-12, not 0 (DIFFERENCE(motion-smoothness-epsilon)).
 pub const SMOOTHNESS_EPS: f32 = 1e-24;
 
 /// How the motion smoothness treats the first row and column, whose previous neighbour is
@@ -50,7 +51,7 @@ pub enum Boundary {
 ///
 /// # Difference
 /// The first-minimum rule on ties is ours: PyTorch documents it only in recent versions, not
-/// on old versions or CUDA (reference-semantics.md 4.1).
+/// on old versions or CUDA (reference-semantics.md 4.1; DIFFERENCE(min-ties-first-channel)).
 pub fn min_reprojection(errors: Tensor<4>) -> (Tensor<4>, Tensor<4>) {
     let [_, sources, _, _] = errors.dims();
     assert!(
@@ -88,7 +89,8 @@ pub fn min_reprojection(errors: Tensor<4>) -> (Tensor<4>, Tensor<4>) {
 ///
 /// # Difference
 /// The noise is an input (the reference draws it inside the loss from the device RNG); the
-/// harness draws it from its seeded RNG. Ties go to the first channel by construction.
+/// harness draws it from its seeded RNG. Ties go to the first channel by construction
+/// (DIFFERENCE(automask-tie-noise-input)).
 pub fn auto_mask(
     reprojection_errors: Tensor<4>,
     identity_errors: Tensor<4>,
@@ -128,7 +130,7 @@ pub fn auto_mask(
 ///
 /// # Difference
 /// None from the reference (strict `<`). The paper writes `z' <= z`: it differs from this
-/// only where the two depths are exactly equal (REPRODUCING.md).
+/// only where the two depths are exactly equal (DIFFERENCE(dc-strict-less)).
 pub fn depth_consistency_mask(
     warped_depth: Tensor<4>,
     sampled_depth: Tensor<4>,
@@ -169,7 +171,8 @@ pub fn depth_consistency_mask(
 ///
 /// # Difference
 /// None. How sigma is produced (D3VO re-implementation: `10 sigmoid + 0.1`) is a training
-/// choice, not part of this function.
+/// choice, not part of this function; `sigma > 0` is checked at the boundary, by the
+/// conformance adapter (DIFFERENCE(uncertainty-sigma-at-boundary)).
 pub fn uncertainty_loss(errors: Tensor<4>, sigma: Tensor<4>) -> Tensor<4> {
     let function = "uncertainty_loss";
     check::channels(function, "sigma", &sigma, 1);
@@ -205,7 +208,8 @@ pub fn uncertainty_loss(errors: Tensor<4>, sigma: Tensor<4>) -> Tensor<4> {
 /// # Difference
 /// Applied to the field as given: DML first normalises the residual field by the RMS (times
 /// sqrt 3) of the total field (`normalize_motion_map`); that is the caller's step. The
-/// reference is NHWC; the means here are over the same axes of an NCHW tensor.
+/// reference is NHWC; the means here are over the same axes of an NCHW tensor
+/// (DIFFERENCE(motion-regularisers-field-as-given)).
 pub fn sqrt_sparsity(motion: Tensor<4>) -> Tensor<1> {
     check::channels("sqrt_sparsity", "motion", &motion, 3);
     let a = motion.abs();
@@ -239,7 +243,9 @@ pub fn sqrt_sparsity(motion: Tensor<4>) -> Tensor<1> {
 /// (and WILD's `_smoothness`).
 ///
 /// # Difference
-/// Applied to the field as given (DML normalises it first, see [`sqrt_sparsity`]).
+/// Applied to the field as given (DML normalises it first, see [`sqrt_sparsity`]). Without
+/// wrap-around, H or W below 2 panics where the reference would return NaN
+/// (DIFFERENCE(motion-smoothness-min-size)).
 pub fn motion_smoothness(motion: Tensor<4>, boundary: Boundary) -> Tensor<1> {
     let function = "motion_smoothness";
     check::channels(function, "motion", &motion, 3);

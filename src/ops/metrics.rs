@@ -217,7 +217,7 @@ impl DepthErrors {
 ///
 /// # Difference
 /// Means are accumulated in f64 instead of numpy's float32 pairwise sums (about 1e-7
-/// relative).
+/// relative): DIFFERENCE(metric-means-f64).
 pub fn depth_errors(gt: &[f32], pred: &[f32]) -> DepthErrors {
     assert_eq!(
         gt.len(),

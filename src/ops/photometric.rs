@@ -9,7 +9,7 @@
 //! and thread count (a pooling kernel's summation order is the backend's business). Variance
 //! terms (`avg(x^2) - mu^2`) cancel catastrophically on flat images, so a backend-dependent
 //! order would move the SSIM of nearly constant patches by far more than the golden
-//! tolerance.
+//! tolerance (DIFFERENCE(box-mean-shifted-slices)).
 
 use burn::tensor::Tensor;
 use burn::tensor::ops::PadMode;
@@ -138,7 +138,8 @@ pub fn ssim_loss(x: Tensor<4>, y: Tensor<4>) -> Tensor<4> {
 /// monodepth2 `trainer.py Trainer.compute_reprojection_loss` (reference-semantics.md 2.2).
 ///
 /// # Difference
-/// None.
+/// None in the formula; the reference's 0.85 / 0.15 are generalised to `alpha` / `1 - alpha`
+/// (DIFFERENCE(photometric-alpha)).
 pub fn photometric_error(pred: Tensor<4>, target: Tensor<4>, mix: PhotometricMix) -> Tensor<4> {
     check::same_shape("photometric_error", ("pred", &pred), ("target", &target));
     let l1 = (target.clone() - pred.clone()).abs().mean_dim(1);
@@ -169,7 +170,8 @@ pub fn photometric_error(pred: Tensor<4>, target: Tensor<4>, mix: PhotometricMix
 ///
 /// # Difference
 /// None in the formula. Which image it is applied to and how a, b are produced are training
-/// choices (REPRODUCING.md): the harness applies it to the warped source, as the formula does.
+/// choices (DIFFERENCE(brightness-affine-formula-only)): the harness applies it to the
+/// warped source, as the formula does.
 pub fn brightness_affine(image: Tensor<4>, a: Tensor<4>, b: Tensor<4>) -> Tensor<4> {
     let batch = image.dims()[0];
     check::exact_shape("brightness_affine", "a", &a, [batch, 1, 1, 1], ("image", &image));
@@ -206,7 +208,8 @@ pub fn brightness_affine(image: Tensor<4>, a: Tensor<4>, b: Tensor<4>) -> Tensor
 ///
 /// # Difference
 /// Only the reference's `c1 = inf` branch exists (the one the reference uses); the loss
-/// `mean(out * avg_weight)` is left to the caller. NCHW instead of NHWC.
+/// `mean(out * avg_weight)` is left to the caller. NCHW instead of NHWC
+/// (DIFFERENCE(weighted-ssim-c1-infinite)).
 pub fn weighted_ssim(
     x: Tensor<4>,
     y: Tensor<4>,
@@ -265,7 +268,7 @@ pub fn weighted_ssim(
 /// # Difference
 /// The products with `closer` and `valid` are "no-NaN" products (0 wherever the mask is 0,
 /// even if the depth there is not finite); the reference uses `multiply_no_nan` for the
-/// `valid` product only. Identical for finite inputs.
+/// `valid` product only. Identical for finite inputs (DIFFERENCE(depth-error-weight-no-nan)).
 pub fn depth_error_weight(
     warped_depth: Tensor<4>,
     sampled_depth: Tensor<4>,
@@ -336,7 +339,8 @@ pub fn mean_normalize(disp: Tensor<4>) -> Tensor<4> {
 /// monodepth2 `layers.py get_smooth_loss` (reference-semantics.md 5.1).
 ///
 /// # Difference
-/// None here; the weight 1e-3 / 2^s is applied by the caller. Means are taken dimension by
+/// None here; `disp` is used as given, and the mean normalisation and the weight 1e-3 / 2^s
+/// are the caller's (DIFFERENCE(smoothness-disp-as-given)). Means are taken dimension by
 /// dimension (deterministic).
 pub fn edge_aware_smoothness(disp: Tensor<4>, image: Tensor<4>) -> Tensor<1> {
     let function = "edge_aware_smoothness";

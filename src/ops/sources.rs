@@ -31,7 +31,7 @@ use super::masks::min_reprojection;
 /// # Difference
 /// DML averages over the kept pixels of one source pair in both directions; here the mean is
 /// per pixel over the two sources of one target, and the caller leaves pixels that no source
-/// keeps (`counted = 0`) out of the image mean (REPRODUCING.md, difference 34).
+/// keeps (`counted = 0`) out of the image mean (DIFFERENCE(dc-one-direction)).
 pub fn consistency_masked_mean(errors: Tensor<4>, mask: Tensor<4>) -> (Tensor<4>, Tensor<4>) {
     check::same_shape("consistency_masked_mean", ("errors", &errors), ("mask", &mask));
     let count = mask.clone().sum_dim(1);
@@ -62,7 +62,7 @@ pub fn consistency_masked_mean(errors: Tensor<4>, mask: Tensor<4>) -> (Tensor<4>
 /// # Difference
 /// The combination is ours: a penalty larger than any photometric error (10 for images in
 /// [0, 1]) makes the minimum prefer a kept source and falls back to the plain minimum where
-/// no source is kept (REPRODUCING.md, difference 34).
+/// no source is kept (DIFFERENCE(dc-one-direction)).
 pub fn penalized_min_reprojection(
     errors: Tensor<4>,
     mask: Tensor<4>,

@@ -50,7 +50,7 @@ pub struct DataConfig {
     pub stored_resolution: (u32, u32),
 }
 
-/// Adam and the learning-rate schedule.
+/// Adam and the learning-rate schedule (DIFFERENCE(adam-schedule)).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OptimizerConfig {
@@ -159,8 +159,8 @@ pub struct TrainConfig {
     /// The depth encoder.
     pub encoder: EncoderKind,
     /// Batch norm momentum of an EfficientNet encoder when it is not efficientnet_pytorch's
-    /// 0.01: 0.1 on the mini profile (difference 43); absent otherwise, and for ResNets (whose
-    /// batch norms use PyTorch's 0.1 on every profile).
+    /// 0.01: 0.1 on the mini profile (DIFFERENCE(efficientnet-bn-momentum-mini)); absent
+    /// otherwise, and for ResNets (whose batch norms use PyTorch's 0.1 on every profile).
     pub efficientnet_bn_momentum: Option<f64>,
     /// Where the pose net's weights start (the depth net always starts from its seed).
     pub pose_init: PoseInit,
@@ -317,18 +317,18 @@ fn motion_window(profile: TrainProfile, steps: u64) -> (u64, u64) {
 
 /// Optimiser steps of the mini profile: what the time budget of issue 6 allows (Table 2's
 /// 33 rows in 4 hours on 2 cores at about 4 s per step, after the shared warm-up;
-/// REPRODUCING.md section 6 shows where a step's time goes).
+/// `docs/notes.md`, "Where a step's time goes", shows where a step's time goes).
 pub const MINI_STEPS: u64 = 100;
 /// The row whose loss warms the pose net up for rows of `representation` (mini profile):
 /// min reprojection without auto-masking, the setting in which a pose net learns the forward
-/// motion from random weights (REPRODUCING.md section 6, findings).
+/// motion from random weights (REPRODUCING.md, findings; DIFFERENCE(pose-warmup)).
 ///
 /// - Scaled disparity and softplus: S1, monodepth2's scaled disparity. Its depth (median
 ///   about 0.2 units after 100 steps) lies inside softplus's range, and the softplus rows
 ///   learn with its pose net; an L1 warm-up for them was not tried.
 /// - Disparity: R1. Plain disparity's depth 1/sigmoid is at least 1, so S1's translations
 ///   are several times too short for it: with S1's pose net R0 and R2 did not beat the
-///   constant-depth baseline (REPRODUCING.md, difference 41).
+///   constant-depth baseline (DIFFERENCE(pose-warmup)).
 pub fn warmup_row(representation: Representation) -> &'static str {
     match representation {
         Representation::Disparity => "R1",
@@ -342,11 +342,12 @@ pub const MINI_WARMUP_STEPS: u64 = 100;
 /// about 100 steps, so after the mini profile's 100 steps from random weights 0.99^100 = 37%
 /// of them is still the initial (mean 0, variance 1), and the evaluated network is not the
 /// trained one: EfficientNet-B0's abs_rel 0.530 with those statistics, 0.369 with each test
-/// batch's own (REPRODUCING.md, difference 43). The paper's encoders start from ImageNet
-/// statistics, where 0.01 only refines them.
+/// batch's own (DIFFERENCE(efficientnet-bn-momentum-mini)). The paper's encoders start from
+/// ImageNet statistics, where 0.01 only refines them.
 pub const MINI_EFFICIENTNET_BN_MOMENTUM: f64 = 0.1;
 /// Harness choice: DML's effective motion weights (2 x 0.2 drift, 2 x 1.0 smoothing) scaled
-/// by 1/5, the ratio of monodepth2's photometric coefficient (1) to DML's (3 + 2).
+/// by 1/5, the ratio of monodepth2's photometric coefficient (1) to DML's (3 + 2)
+/// (DIFFERENCE(motion-map-residual)).
 pub const MOTION_SPARSITY_WEIGHT: f64 = 0.08;
 /// See [`MOTION_SPARSITY_WEIGHT`].
 pub const MOTION_SMOOTHNESS_WEIGHT: f64 = 0.4;

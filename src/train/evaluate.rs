@@ -1,5 +1,6 @@
 //! Evaluation of a trained run on the test split: predictions, the seven metrics with
-//! per-image median scaling (src/eval.rs), the scale ratios, and the constant-depth baseline.
+//! per-image median scaling (src/eval.rs), the scale ratios, and the constant-depth baseline
+//! (DIFFERENCE(run-evaluation)).
 
 use std::path::Path;
 

@@ -17,7 +17,8 @@
 //! total = sum_s (photo_s + smooth_s + bright_s) / 4 + 1e-6 / var(D_0 / mean D_0)
 //!         + motion: 0.08 sparsity + 0.4 smoothness of the normalised residual field
 //! ```
-//! Every choice the paper leaves open is listed in REPRODUCING.md (differences).
+//! Every choice the paper leaves open is an entry of `docs/differences.md`; the code that
+//! makes the choice cites the entry's slug.
 
 use burn::tensor::module::avg_pool2d;
 use burn::tensor::ops::AvgPoolOptions;
@@ -127,6 +128,9 @@ pub fn step_loss(
 
 /// The loss of the predictions `outputs` on `frames` under `plan` at optimiser step `step` of
 /// a run with seed `seed` (the auto-mask's tie noise).
+///
+/// The auto-mask acts on the error already reduced over the sources, so it combines with
+/// every occlusion handling (DIFFERENCE(automask-after-reduction)).
 ///
 /// # Errors
 /// If `outputs` lack a prediction the plan needs (or hold one it does not).
@@ -375,7 +379,7 @@ fn tie_noise(
     Tensor::from_data(TensorData::new(values, shape), device)
 }
 
-/// The image at scale `s`: `2^s x 2^s` box average.
+/// The image at scale `s`: `2^s x 2^s` box average (DIFFERENCE(smoothness-image-box-average)).
 fn downsample(x: Tensor<4>, s: usize) -> Tensor<4> {
     if s == 0 {
         return x;

@@ -1,6 +1,6 @@
 //! Ground-truth poses and depth of a synthetic training batch, as an [`Oracle`] for
-//! [`crate::train::step::forward`]: the diagnostic of REPRODUCING.md section 6 (does
-//! the depth net learn with exact poses, does the pose net learn with exact depth?).
+//! [`crate::train::step::forward`]: the diagnostic of `docs/notes.md`, "Before the warm-up"
+//! (does the depth net learn with exact poses, does the pose net learn with exact depth?).
 //!
 //! # Conventions
 //! - Poses are monodepth2's `cam_T_cam` of each source (target camera -> source camera,

@@ -30,7 +30,7 @@ pub const DEFAULT_DEPTH_RANGE: DepthRange =
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DepthRepresentation {
     /// R rows: `1 / sigmoid`, the sigmoid clamped to `[1/max, 1/min]` when `clamp` is set
-    /// (harness choice: the scaled-disparity bounds).
+    /// (harness choice: the scaled-disparity bounds; DIFFERENCE(disparity-sigmoid-clamped)).
     Disparity {
         /// The depth bounds of the clamp, or `None`: unclamped.
         clamp: Option<DepthRange>,
@@ -42,7 +42,8 @@ pub enum DepthRepresentation {
     },
     /// L, M, D, C rows: `softplus(x)`, clamped to the range when `clamp` is set.
     Softplus {
-        /// The depth bounds of the clamp, or `None`: used as predicted (difference 29).
+        /// The depth bounds of the clamp, or `None`: used as predicted
+        /// (DIFFERENCE(softplus-unclamped)).
         clamp: Option<DepthRange>,
     },
 }
@@ -103,7 +104,8 @@ pub enum BrightnessTerm {
     /// No transform.
     Off,
     /// The pose net's affine pair applied to the warped source, with the regulariser
-    /// `weight * sum_f (a_f - 1)^2 + b_f^2` inside the smoothness weight (D3VO: 1e-2).
+    /// `weight * sum_f (a_f - 1)^2 + b_f^2` inside the smoothness weight (D3VO: 1e-2;
+    /// DIFFERENCE(brightness-exp-tanh)).
     Affine {
         /// The regulariser's weight.
         weight: f64,
@@ -160,7 +162,8 @@ pub enum AutoMasking {
 pub enum UncertaintyTerm {
     /// No uncertainty channel.
     Off,
-    /// `r / Sigma + ln Sigma` with `Sigma = scale sigmoid + offset` from the decoder.
+    /// `r / Sigma + ln Sigma` with `Sigma = scale sigmoid + offset` from the decoder
+    /// (DIFFERENCE(uncertainty-sigma-affine)).
     On(UncertaintyConfig),
 }
 
@@ -169,7 +172,8 @@ pub enum UncertaintyTerm {
 pub enum MotionTerm {
     /// No motion net.
     Off,
-    /// The motion net's residual translation field, ramped in, with its regularisers.
+    /// The motion net's residual translation field, ramped in, with its regularisers
+    /// (DIFFERENCE(motion-map-residual)).
     On(MotionConfig),
 }
 

@@ -35,7 +35,7 @@ pub struct ReproduceOptions {
     pub force: bool,
     /// Print the campaign as independent jobs instead of training: one line per row and
     /// seed, each a complete `reproduce` command (with `--resume`), for a job array or any
-    /// runner that executes lines (see REPRODUCING.md, "Campaigns on a scheduler").
+    /// runner that executes lines (see docs/training.md, "Campaigns on a scheduler").
     pub plan: bool,
     /// With `--plan`: this many run seeds, from `--seed` upward (`--seed`, `--seed` + 1, ...).
     pub seeds: u64,

@@ -131,7 +131,10 @@ fn mismatch(part: &str, plan_needs: bool) -> Error {
     )
 }
 
-/// The depth net's outputs per scale for the frames in `predicted`.
+/// The depth net's outputs per scale for the frames in `predicted`, from one pass on their
+/// stacked batch (DIFFERENCE(source-depth-stacked-batch)); every scale's raw output is
+/// upsampled to full resolution before it becomes depth
+/// (DIFFERENCE(upsample-before-representation)).
 fn depth_outputs(
     model: &Model,
     plan: &LossPlan,

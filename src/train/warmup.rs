@@ -1,10 +1,10 @@
 //! The shared pose warm-up: the mini profile's stand-in for the ImageNet weights the paper's
-//! networks start from (REPRODUCING.md section 2, differences).
+//! networks start from (DIFFERENCE(pose-warmup)).
 //!
 //! From random weights, auto-masking traps the pose net in a lateral motion on the synthetic
 //! data: a sideways translation explains the flow of one half of the image, and auto-masking
 //! drops the other half at no cost, so the loss falls on the way there and rises when the
-//! true forward motion is added (REPRODUCING.md section 6, findings; `examples/pose_probe.rs`).
+//! true forward motion is added (REPRODUCING.md, findings; `examples/pose_probe.rs`).
 //! Without auto-masking the same pose net learns the forward motion. So every row whose
 //! [`PoseInit`] is [`PoseInit::WarmUp`] starts its pose net from the pose net of one warm-up
 //! run: the warm-up row (S1) trained from scratch for its steps under the same profile and

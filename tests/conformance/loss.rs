@@ -154,6 +154,6 @@ fn the_penalty_default_is_the_trainings() {
         *default,
         ParamDefault::Number(monodepth_repro::train::config::OCCLUDED_PENALTY),
         "the training's M+D penalty changed: the contract's default is fixed within v1, so \
-         update the doc comment of DEFAULT_PENALTY (and REPRODUCING.md), not the default"
+         update the doc comment of DEFAULT_PENALTY (and docs/contract.md), not the default"
     );
 }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs a campaign plan as a Slurm job array on a single-node Slurm started here, then merges
-# the runs with `report`: the path REPRODUCING.md describes for a cluster ("Campaigns on a
+# the runs with `report`: the path docs/training.md describes for a cluster ("Campaigns on a
 # scheduler"), on one machine. Not part of `.ci/run` (it installs Debian packages and starts
 # daemons as root); run it by hand: `bash tests/slurm/single_node.sh [WORKDIR]`.
 #

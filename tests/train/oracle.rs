@@ -1,4 +1,4 @@
-//! The ground-truth oracle of the diagnostic (REPRODUCING.md section 6): with exact poses and
+//! The ground-truth oracle of the diagnostic (docs/notes.md, "Before the warm-up"): with exact poses and
 //! depth the photometric term is well below an untrained model's, for a horizontally flipped
 //! sample as for an unflipped one (the mirrored truth is right).
 

@@ -4,8 +4,8 @@
 //! Two tiers of pins:
 //! - bits (`snapshots/train_smoke_checksums_table{2,3}.json`): the sha256 of weights,
 //!   predictions and metrics, one set per CPU feature set they were pinned on (burn and gemm
-//!   pick SIMD kernels at run time, see REPRODUCING.md). On a CPU whose fingerprint has no set
-//!   the bit comparison is reported as not comparable on stderr;
+//!   pick SIMD kernels at run time, see docs/training.md, "Determinism"). On a CPU whose
+//!   fingerprint has no set the bit comparison is reported as not comparable on stderr;
 //! - values (`snapshots/train_smoke_values_table{2,3}.json`, pinned on the first CPU of the
 //!   bit pins): every row's loss curve (total and every term per step) and its metrics,
 //!   compared on every CPU, so a change in training behaviour fails on any machine, not only

@@ -18,7 +18,7 @@ const FAMILY: &str = "photometric";
 const ANY4: [Option<usize>; 4] = [None, None, None, None];
 const ONE_CHANNEL: [Option<usize>; 4] = [None, Some(1), None, None];
 /// SSIM-based outputs amplify float32 rounding of the variances; 1e-5 absolute leaves room
-/// for another implementation's summation order.
+/// for another implementation's summation order (DIFFERENCE(ssim-tolerances)).
 pub(super) const SSIM_TOLERANCE: Tolerance = Tolerance { abs: 1e-5, rel: 1e-4 };
 pub(super) const ELEMENTWISE_TOLERANCE: Tolerance = Tolerance { abs: 1e-6, rel: 1e-6 };
 
