@@ -26,7 +26,7 @@ use monodepth_repro::host::HostTensor;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::data::prepare_data;
 use monodepth_repro::train::evaluate::{predict, run_metrics, test_set};
-use monodepth_repro::train::loss::loss;
+use monodepth_repro::train::loss::{LossInputs, loss};
 use monodepth_repro::train::model::Model;
 use monodepth_repro::train::oracle::{GroundTruth, OracleParts};
 use monodepth_repro::train::rows::find_rows;
@@ -76,7 +76,8 @@ fn main() -> Result<()> {
         };
         let frames = StepFrames { color: batch.color.clone(), color_aug: batch.color_aug.clone() };
         let outputs = forward(&model, &config.plan, &frames, step, &oracle)?;
-        let terms = loss(&config.plan, &outputs, &frames, config.seed, step)?;
+        let inputs = LossInputs::for_step(&config.plan, &frames, config.seed, step);
+        let terms = loss(&config.plan, &outputs, &frames, &inputs, step)?;
         if step % 10 == 0 {
             let values: Vec<String> = terms
                 .named()

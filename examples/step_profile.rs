@@ -9,9 +9,10 @@ use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Tensor, TensorData};
 use monodepth_repro::backend::autodiff_device;
 use monodepth_repro::determinism::{rng, uniform_vec};
-use monodepth_repro::train::loss::{StepFrames, step_loss};
+use monodepth_repro::train::loss::step_loss;
 use monodepth_repro::train::model::Model;
 use monodepth_repro::train::rows::find_rows;
+use monodepth_repro::train::step::StepFrames;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
 fn main() -> anyhow::Result<()> {

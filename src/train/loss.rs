@@ -28,8 +28,8 @@ use crate::determinism::{rng, standard_normal};
 use crate::error::{Error, Result};
 use crate::ops::depth_repr::depth_variance_loss;
 use crate::ops::geometry::{
-    Padding, backproject_depth, bilinear_sample, project_points, projection_validity,
-    transform_points,
+    Padding, backproject_depth, bilinear_sample, kitti_intrinsics, project_points,
+    projection_validity, transform_points,
 };
 use crate::ops::illumination::{brightness_regularizer, dw_photometric_error};
 use crate::ops::masks::{
@@ -48,8 +48,7 @@ use crate::train::plan::{
     AutoMasking, BrightnessTerm, LossPlan, MotionTerm, OcclusionHandling, PhotometricTerm,
     UncertaintyTerm,
 };
-pub use crate::train::step::{Oracle, StepFrames};
-use crate::train::step::{ScaleOutputs, SourceOutputs, StepOutputs, forward, intrinsics};
+use crate::train::step::{Oracle, ScaleOutputs, SourceOutputs, StepFrames, StepOutputs, forward};
 
 /// The two regularisers of the motion field.
 #[derive(Debug, Clone)]
@@ -58,6 +57,42 @@ pub struct MotionTerms {
     pub sparsity: Tensor<1>,
     /// Weighted group smoothness of the normalised residual field.
     pub smoothness: Tensor<1>,
+}
+
+/// What the loss reads besides the predictions and the frames: the camera and the
+/// auto-mask's tie noise. Training builds it with [`LossInputs::for_step`]; the conformance
+/// family gives both as inputs, so another implementation needs no random generator of ours.
+#[derive(Debug, Clone)]
+pub struct LossInputs {
+    /// `K` `[B, 4, 4]` at the frames' resolution.
+    pub k: Tensor<3>,
+    /// `K^-1` `[B, 4, 4]`.
+    pub inv_k: Tensor<3>,
+    /// Per scale, finest first, the noise `[B, 2, H, W]` added to the identity errors
+    /// (auto-mask rows; empty otherwise).
+    pub tie_noise: Vec<Tensor<4>>,
+}
+
+impl LossInputs {
+    /// Training's: monodepth2's KITTI intrinsics at the frames' resolution
+    /// ([`kitti_intrinsics`]), and for auto-mask rows, per scale `s`, the tie noise
+    /// `tie_noise_std * N(0, 1)` drawn from `rng(seed, "train/tie_noise", step * 4 + s)`.
+    pub fn for_step(plan: &LossPlan, frames: &StepFrames, seed: u64, step: u64) -> LossInputs {
+        let target = &frames.color[1];
+        let [b, _, h, w] = target.dims();
+        let device = target.device();
+        let (k, inv_k) = kitti_intrinsics(w, h);
+        let batched = |m: [f32; 16]| {
+            Tensor::<3>::from_data(TensorData::new(m.to_vec(), [1, 4, 4]), &device).repeat_dim(0, b)
+        };
+        let tie_noise = match plan.auto_mask {
+            AutoMasking::On { tie_noise_std } => (0..plan.scales)
+                .map(|s| tie_noise(seed, step, s, [b, 2, h, w], tie_noise_std, &device))
+                .collect(),
+            AutoMasking::Off => Vec::new(),
+        };
+        LossInputs { k: batched(k), inv_k: batched(inv_k), tie_noise }
+    }
 }
 
 /// The terms of a step's loss, each a one-element tensor; their sum is the loss. The loss
@@ -123,28 +158,31 @@ pub fn step_loss(
     step: u64,
 ) -> Result<LossTerms> {
     let outputs = forward(model, &config.plan, frames, step, &Oracle::default())?;
-    loss(&config.plan, &outputs, frames, config.seed, step)
+    let inputs = LossInputs::for_step(&config.plan, frames, config.seed, step);
+    loss(&config.plan, &outputs, frames, &inputs, step)
 }
 
-/// The loss of the predictions `outputs` on `frames` under `plan` at optimiser step `step` of
-/// a run with seed `seed` (the auto-mask's tie noise).
+/// The loss of the predictions `outputs` on `frames` under `plan` at optimiser step `step`
+/// (which only decides whether a missing motion field is an error: before the motion map's
+/// ramp starts there is none), with the camera and tie noise of `inputs`. A pure function:
+/// the conformance function `row_loss` is this with every input given.
 ///
 /// The auto-mask acts on the error already reduced over the sources, so it combines with
 /// every occlusion handling (DIFFERENCE(automask-after-reduction)).
 ///
 /// # Errors
-/// If `outputs` lack a prediction the plan needs (or hold one it does not).
+/// If `outputs` lack a prediction the plan needs (or hold one it does not), or `inputs` lack
+/// the tie noise of a scale (auto-mask rows).
 pub fn loss(
     plan: &LossPlan,
     outputs: &StepOutputs,
     frames: &StepFrames,
-    seed: u64,
+    inputs: &LossInputs,
     step: u64,
 ) -> Result<LossTerms> {
     let target = frames.color[1].clone();
-    let [b, _, h, w] = target.dims();
     let device = target.device();
-    let (k, inv_k) = intrinsics(b, w, h, &device);
+    let (k, inv_k) = (inputs.k.clone(), inputs.inv_k.clone());
     let (motion, fields) = motion_terms(plan, outputs, step, &device)?;
     let identity = identity_errors(plan, frames);
     let penalty = brightness_penalty(plan, &outputs.sources)?;
@@ -165,8 +203,16 @@ pub fn loss(
         }
         let (reduced, counted) = reduce_sources(plan.occlusion, Tensor::cat(errors, 1), consistent);
         let reduced = match (plan.auto_mask, identity.as_ref()) {
-            (AutoMasking::On { tie_noise_std }, Some(identity)) => {
-                let noise = tie_noise(seed, step, s, identity.dims(), tie_noise_std, &device);
+            (AutoMasking::On { .. }, Some(identity)) => {
+                let noise = inputs.tie_noise.get(s).cloned().ok_or_else(|| {
+                    Error::invalid(
+                        "training step",
+                        format!(
+                            "the auto-mask needs tie noise for scale {s}, the loss inputs have {} scales of it",
+                            inputs.tie_noise.len()
+                        ),
+                    )
+                })?;
                 let doubled = Tensor::cat(vec![reduced.clone(), reduced], 1);
                 auto_mask(doubled, identity.clone(), noise).0
             }

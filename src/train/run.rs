@@ -32,7 +32,8 @@ use crate::train::config::TrainConfig;
 use crate::train::data::prepare_data;
 use crate::train::evaluate::{RunMetrics, depth_png, predict, run_metrics, test_set};
 use crate::train::fingerprint::cpu_fingerprint;
-use crate::train::loss::{LossTerms, StepFrames, step_loss};
+use crate::train::loss::{LossTerms, step_loss};
+use crate::train::step::StepFrames;
 use crate::train::run_dir::RunDir;
 use crate::train::warmup::initial_model;
 

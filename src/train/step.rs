@@ -11,14 +11,14 @@
 //!   source depth detached; its residual field times the ramp factor
 //! ```
 
+use burn::tensor::Tensor;
 use burn::tensor::module::interpolate;
 use burn::tensor::ops::{InterpolateMode, InterpolateOptions};
-use burn::tensor::{Tensor, TensorData};
 
 use crate::error::{Error, Result};
 use crate::nn::pose::Brightness;
 use crate::ops::depth_repr::{disparity_to_depth, scaled_disparity_to_depth, softplus_depth};
-use crate::ops::geometry::{kitti_intrinsics, transformation_from_parameters};
+use crate::ops::geometry::transformation_from_parameters;
 use crate::ops::illumination::invert_brightness;
 use crate::train::model::Model;
 use crate::train::plan::{
@@ -260,20 +260,6 @@ fn motion_field(
         Tensor::cat(vec![depth(0), depth(2)], 0),
     )?;
     Ok(Some(out.residual_translation.mul_scalar(ramp)))
-}
-
-/// Batched `K` and `K^-1` at the training resolution.
-pub fn intrinsics(
-    b: usize,
-    w: usize,
-    h: usize,
-    device: &burn::tensor::Device,
-) -> (Tensor<3>, Tensor<3>) {
-    let (k, inv_k) = kitti_intrinsics(w, h);
-    let batched = |m: [f32; 16]| {
-        Tensor::<3>::from_data(TensorData::new(m.to_vec(), [1, 4, 4]), device).repeat_dim(0, b)
-    };
-    (batched(k), batched(inv_k))
 }
 
 /// Bilinear, half-pixel centres (monodepth2's `F.interpolate(align_corners=False)`).

@@ -141,7 +141,7 @@ const V1_FUNCTION_IDS: [(&str, &[&str]); 5] = [
 ];
 
 /// The function ids of family `loss`, the addition to v1, written by hand.
-const LOSS_FUNCTION_IDS: [&str; 7] = [
+const LOSS_FUNCTION_IDS: [&str; 8] = [
     "invert_brightness",
     "brightness_regularizer",
     "dw_photometric_error",
@@ -149,6 +149,7 @@ const LOSS_FUNCTION_IDS: [&str; 7] = [
     "penalized_min_reprojection",
     "normalize_motion_field",
     "projection_validity",
+    "row_loss",
 ];
 
 /// The distinct function ids of a golden file, in order of first appearance.

@@ -5,3 +5,4 @@ mod bad_input;
 mod cli;
 mod goldens;
 mod loss;
+mod row_loss;

@@ -5,7 +5,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 use monodepth_repro::backend::default_device;
 use monodepth_repro::determinism::{rng, uniform_vec};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::loss::{LossTerms, loss};
+use monodepth_repro::train::loss::{LossInputs, LossTerms, loss};
 use monodepth_repro::train::plan::{
     AutoMasking, BrightnessTerm, LossPlan, MotionTerm, OcclusionHandling, PhotometricTerm,
     UncertaintyTerm,
@@ -56,7 +56,9 @@ fn frames(sources: [u64; 2], device: &Device) -> StepFrames {
 
 /// The photometric term; checks that the terms are the ones the header names.
 fn photometric(plan: &LossPlan, outputs: &StepOutputs, frames: &StepFrames) -> f32 {
-    let terms = loss(plan, outputs, frames, DEFAULT_RUN_SEED, 0).unwrap();
+    let terms =
+        loss(plan, outputs, frames, &LossInputs::for_step(plan, frames, DEFAULT_RUN_SEED, 0), 0)
+            .unwrap();
     let names: Vec<&str> = terms.named().iter().map(|(name, _)| *name).collect();
     assert_eq!(names, LossTerms::names(plan));
     terms.photometric.into_scalar::<f32>()
@@ -132,7 +134,13 @@ fn a_part_the_plan_needs_but_the_predictions_lack_is_an_error_not_a_skip() {
         ),
     ];
     for (plan, what) in cases {
-        let result = loss(&plan, &outputs, &frames, DEFAULT_RUN_SEED, 0);
+        let result = loss(
+            &plan,
+            &outputs,
+            &frames,
+            &LossInputs::for_step(&plan, &frames, DEFAULT_RUN_SEED, 0),
+            0,
+        );
         if what.is_empty() {
             // DW-SSIM needs source depth, which these outputs have.
             assert!(result.is_ok());
@@ -144,7 +152,15 @@ fn a_part_the_plan_needs_but_the_predictions_lack_is_an_error_not_a_skip() {
     // A motion field the plan does not have is refused too.
     let mut with_motion = outputs.clone();
     with_motion.motion = Some(Tensor::zeros([2, 3, H, W], &device));
-    let error = loss(&base, &with_motion, &frames, DEFAULT_RUN_SEED, 0).unwrap_err().to_string();
+    let error = loss(
+        &base,
+        &with_motion,
+        &frames,
+        &LossInputs::for_step(&base, &frames, DEFAULT_RUN_SEED, 0),
+        0,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(error.contains("no motion map"), "{error}");
 }
 

@@ -7,7 +7,7 @@ use monodepth_repro::data::augment::draw_augmentation;
 use monodepth_repro::data::layout::split_path;
 use monodepth_repro::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::loss::loss;
+use monodepth_repro::train::loss::{LossInputs, loss};
 use monodepth_repro::train::model::Model;
 use monodepth_repro::train::oracle::{GroundTruth, OracleParts};
 use monodepth_repro::train::step::{Oracle, StepFrames, forward};
@@ -39,7 +39,8 @@ fn exact_poses_and_depth_explain_flipped_and_unflipped_samples() {
         };
         let frames = StepFrames { color: batch.color.clone(), color_aug: batch.color_aug.clone() };
         let outputs = forward(&model, &config.plan, &frames, 0, &oracle).unwrap();
-        let terms = loss(&config.plan, &outputs, &frames, config.seed, 0).unwrap();
+        let inputs = LossInputs::for_step(&config.plan, &frames, config.seed, 0);
+        let terms = loss(&config.plan, &outputs, &frames, &inputs, 0).unwrap();
         terms.photometric.into_scalar::<f32>()
     };
     let (plain, flipped) = (photometric(false, true), photometric(true, true));

@@ -95,7 +95,7 @@ pub fn functions() -> Vec<FunctionSpec> {
     ]
 }
 
-fn alignment(args: &CaseArgs<'_>) -> Result<CornerAlignment> {
+pub(super) fn alignment(args: &CaseArgs<'_>) -> Result<CornerAlignment> {
     Ok(if args.flag("align_corners")? {
         CornerAlignment::Aligned
     } else {

@@ -1,7 +1,8 @@
 //! Family `loss`: the pieces the training loss composes (an addition to v1): the inverted
 //! brightness pair and its regulariser, the photometric error with the depth-error weighted
 //! SSIM, the per-pixel reductions over sources under the depth-consistency mask, the motion
-//! field's normalisation and the projection validity mask.
+//! field's normalisation and the projection validity mask; and the whole loss of a row given
+//! its maps (`row_loss`, in its own file).
 //!
 //! Edge cases use values that are exact in float32 (0.25, 0.5, 10.25, ...) wherever the
 //! known answer would otherwise hinge on rounding.
@@ -113,6 +114,7 @@ pub fn functions() -> Vec<FunctionSpec> {
             run: run_projection_validity,
             cases: cases_projection_validity,
         },
+        super::row_loss::function(),
     ]
 }
 

@@ -13,6 +13,7 @@ pub mod loss;
 pub mod masks;
 pub mod metrics;
 pub mod photometric;
+pub mod row_loss;
 
 /// The seed of every random golden input; it is stated in each random case's id.
 pub const GOLDEN_SEED: u64 = 2021;
