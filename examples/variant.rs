@@ -16,6 +16,7 @@
 use anyhow::{Context, Result, bail};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::plan::{DepthRange, DepthRepresentation};
+use monodepth_repro::train::prerequisites::prepare;
 use monodepth_repro::train::rows::find_rows;
 use monodepth_repro::train::run::{Checkpoints, RunOptions, RunStatus, run_row_in};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
@@ -59,7 +60,8 @@ fn main() -> Result<()> {
         progress: true,
         checkpoints: Checkpoints::Periodic,
     };
-    match run_row_in(&config, &options, &dir)? {
+    let start = prepare(&config, &options)?;
+    match run_row_in(&config, &options, &dir, &start)? {
         RunStatus::Finished { dir, metrics, .. } => println!(
             "{} ({variant}): abs_rel {:.3} a1 {:.3} (constant depth {:.3}), scale ratio median {:.2}; {}",
             config.row,

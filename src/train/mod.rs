@@ -16,6 +16,7 @@
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
 //! | [`run_dir`] | a run folder's file names and its state (empty, unfinished, finished, diverged, stale) |
 //! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
+//! | [`prerequisites`] | what a run starts from (the warm-up), trained before it; `run_row` |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
 //! | [`fingerprint`] | the CPU features that pinned checksums depend on |
 //! | [`reproduce`] | the `reproduce` command: rows in turn, or the campaign as jobs |
@@ -37,6 +38,7 @@ pub mod loss;
 pub mod model;
 pub mod oracle;
 pub mod plan;
+pub mod prerequisites;
 pub mod reproduce;
 pub mod rows;
 pub mod run;
@@ -45,4 +47,5 @@ pub mod step;
 pub mod warmup;
 
 pub use config::{TrainConfig, TrainProfile};
-pub use run::{RunChecksums, RunOptions, RunStatus, run_row};
+pub use prerequisites::run_row;
+pub use run::{RunChecksums, RunOptions, RunStatus};

@@ -6,8 +6,9 @@ use std::path::PathBuf;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::train::config::{DEFAULT_RUN_SEED, TrainConfig, TrainProfile};
+use crate::train::prerequisites::run_row;
 use crate::train::rows::{find_rows, table_rows};
-use crate::train::run::{Checkpoints, RunOptions, RunStatus, run_dir, run_row, stored_config_is};
+use crate::train::run::{Checkpoints, RunOptions, RunStatus, run_dir, stored_config_is};
 use crate::train::run_dir::RunDir;
 
 /// The options of `reproduce`, as the command line gives them.

@@ -33,9 +33,11 @@ use crate::train::data::prepare_data;
 use crate::train::evaluate::{RunMetrics, depth_png, predict, run_metrics, test_set};
 use crate::train::fingerprint::cpu_fingerprint;
 use crate::train::loss::{LossTerms, step_loss};
-use crate::train::step::StepFrames;
 use crate::train::run_dir::RunDir;
-use crate::train::warmup::initial_model;
+use crate::train::step::StepFrames;
+use crate::train::warmup::{StartingPoint, initial_model};
+
+pub use crate::train::run_dir::RunChecksums;
 
 /// How a run is carried out (not part of its configuration: none of this changes results).
 #[derive(Debug, Clone)]
@@ -65,49 +67,6 @@ pub enum Checkpoints {
     Off,
 }
 
-/// sha256 values of a finished run.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunChecksums {
-    /// The final weights (sorted per-tensor checksums of every parameter and statistic).
-    pub weights: String,
-    /// All test predictions (disparity at the training resolution), in split order.
-    pub predictions: String,
-    /// The bytes of `metrics.json`.
-    pub metrics: String,
-    /// The CPU the run computed on ([`cpu_fingerprint`]).
-    pub cpu: String,
-}
-
-impl RunChecksums {
-    /// Reads `path` and checks that each sha256 is 64 lower-case hex digits (a hand-edited or
-    /// truncated record is refused with its file and field, not sliced into a panic).
-    ///
-    /// # Errors
-    /// An unreadable or unparseable file, or a value that is not a sha256.
-    pub fn read(path: &Path) -> Result<RunChecksums> {
-        let bytes = crate::data::io::read(path)?;
-        let checksums: RunChecksums =
-            serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))?;
-        for (field, value) in [
-            ("weights", &checksums.weights),
-            ("predictions", &checksums.predictions),
-            ("metrics", &checksums.metrics),
-        ] {
-            let hex = value.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b));
-            if value.len() != 64 || !hex {
-                return Err(Error::invalid(
-                    path.display().to_string(),
-                    format!(
-                        "field `{field}`: expected a sha256 of 64 lower-case hex digits, found {value:?}"
-                    ),
-                ));
-            }
-        }
-        Ok(checksums)
-    }
-}
-
 /// Wall times of a run, seconds (not deterministic; kept out of the checksums).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
@@ -134,7 +93,7 @@ pub struct Divergence {
     pub value: String,
 }
 
-/// The result of [`run_row`].
+/// The result of [`run_row`](crate::train::prerequisites::run_row) and [`run_row_in`].
 #[derive(Debug, Clone)]
 pub enum RunStatus {
     /// Trained and evaluated.
@@ -160,29 +119,25 @@ pub fn run_dir(runs_dir: &Path, config: &TrainConfig) -> PathBuf {
     runs_dir.join(config.run_group()).join(&config.row)
 }
 
-/// Trains and evaluates one row.
-///
-/// # Errors
-/// An existing run directory without `--force`/`--resume`, a bad data directory or
-/// manifest, a resumed checkpoint of other settings, a non-finite loss ([`Error::Diverged`]),
-/// or any I/O failure.
-pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> {
-    let dir = run_dir(&options.runs_dir, config);
-    // A second trainer of the same run is refused before it reads or writes anything.
-    let _lock = crate::data::io::lock_or_refuse(&dir, "training a run in")?;
-    run_row_in(config, options, &dir)
-}
-
-/// [`run_row`] into the run directory `dir` (the warm-up's is not a row's). The caller
-/// holds the lock of `dir` (as `run_row` and the warm-up's `build_once` do) or is alone.
+/// Trains and evaluates one run in the run directory `dir` (a row's, or a warm-up's), its
+/// networks starting from `start` ([`crate::train::prerequisites::prepare`] trains what it
+/// needs first: this function never trains anything but `config`). The caller holds the lock
+/// of `dir` (as [`run_row`](crate::train::prerequisites::run_row) and the warm-up's `build_once` do) or is alone.
 ///
 /// Nothing is written into `dir` until the data, the test set and the initial networks
 /// are ready: a run refused for bad data (or anything else before training) leaves no
 /// folder behind, and a `--force` run refused that way keeps the run it would replace.
 ///
 /// # Errors
-/// As [`run_row`].
-pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Result<RunStatus> {
+/// An existing run directory without `--force`/`--resume`, a bad data directory or
+/// manifest, a resumed checkpoint of other settings, a `start` that is not the one the
+/// configuration needs, a non-finite loss ([`Error::Diverged`]), or any I/O failure.
+pub fn run_row_in(
+    config: &TrainConfig,
+    options: &RunOptions,
+    dir: &Path,
+    start: &StartingPoint,
+) -> Result<RunStatus> {
     let dir = dir.to_path_buf();
     let run = RunDir::new(&dir);
     check_run_dir(&dir, config, options)?;
@@ -212,7 +167,7 @@ pub fn run_row_in(config: &TrainConfig, options: &RunOptions, dir: &Path) -> Res
     let (mut model, mut optim, mut state) = match checkpoint::latest(&dir) {
         Some(ckpt) if resuming => checkpoint::load(&ckpt, config, optim, &device)?,
         _ => (
-            initial_model(config, options, &device)?,
+            initial_model(config, start, &device)?,
             optim,
             RunState { next_step: 0, losses: Vec::new() },
         ),
@@ -350,7 +305,7 @@ pub fn run_is_current(dir: &Path) -> Result<bool> {
 
 /// Refuses to overwrite a run (without `--force`) and checks that a resumed run's
 /// configuration is this one; writes nothing.
-fn check_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Result<()> {
+pub(crate) fn check_run_dir(dir: &Path, config: &TrainConfig, options: &RunOptions) -> Result<()> {
     if options.force || !dir.exists() {
         return Ok(());
     }

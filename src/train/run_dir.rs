@@ -4,7 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::error::Result;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
 
 /// What a run folder holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -114,5 +116,48 @@ impl RunDir {
         } else {
             RunState::Unfinished
         })
+    }
+}
+
+/// sha256 values of a finished run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunChecksums {
+    /// The final weights (sorted per-tensor checksums of every parameter and statistic).
+    pub weights: String,
+    /// All test predictions (disparity at the training resolution), in split order.
+    pub predictions: String,
+    /// The bytes of `metrics.json`.
+    pub metrics: String,
+    /// The CPU the run computed on ([`crate::train::fingerprint::cpu_fingerprint`]).
+    pub cpu: String,
+}
+
+impl RunChecksums {
+    /// Reads `path` and checks that each sha256 is 64 lower-case hex digits (a hand-edited or
+    /// truncated record is refused with its file and field, not sliced into a panic).
+    ///
+    /// # Errors
+    /// An unreadable or unparseable file, or a value that is not a sha256.
+    pub fn read(path: &Path) -> Result<RunChecksums> {
+        let bytes = crate::data::io::read(path)?;
+        let checksums: RunChecksums =
+            serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))?;
+        for (field, value) in [
+            ("weights", &checksums.weights),
+            ("predictions", &checksums.predictions),
+            ("metrics", &checksums.metrics),
+        ] {
+            let hex = value.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b));
+            if value.len() != 64 || !hex {
+                return Err(Error::invalid(
+                    path.display().to_string(),
+                    format!(
+                        "field `{field}`: expected a sha256 of 64 lower-case hex digits, found {value:?}"
+                    ),
+                ));
+            }
+        }
+        Ok(checksums)
     }
 }

@@ -11,23 +11,24 @@
 //! seed. The depth networks still start from their seeds, and the optimiser from zero.
 //!
 //! The warm-up is an ordinary run with all its outputs, kept in
-//! `runs/<profile>/warmup/<row>-<steps>steps-seed<seed>/`, trained (or resumed) on first use
-//! and reused by every later row; its weights are checked against its `checksums.json`.
+//! `runs/<profile>/warmup/<row>-<steps>steps-seed<seed>/`. It is a prerequisite of the rows
+//! that start from it, planned and trained (or resumed) by [`crate::train::prerequisites`]
+//! before the row, and reused by every later row. This module holds its configuration, its
+//! folder, the check of a finished one ([`FinishedWarmup::read`]) and the start it gives
+//! ([`initial_model`]); nothing here trains.
 
 use std::path::{Path, PathBuf};
 
 use burn::module::Module;
 use burn::tensor::Device;
 
-use crate::data::io::build_once;
 use crate::error::{Error, Result};
 use crate::nn::pose::{PoseDecoder, PoseNet};
 use crate::train::checkpoint;
 use crate::train::config::{PoseInit, TrainConfig};
 use crate::train::model::Model;
 use crate::train::rows::find_rows;
-use crate::train::run::{Checkpoints, RunChecksums, RunOptions, RunStatus, run_row_in};
-use crate::train::run_dir::RunDir;
+use crate::train::run_dir::{RunChecksums, RunDir};
 
 /// The warm-up run `config` starts from, if any (its own pose net starts from scratch).
 ///
@@ -51,36 +52,105 @@ pub fn warmup_dir(runs_dir: &Path, warmup: &TrainConfig) -> PathBuf {
         .join(format!("{}-{}steps-seed{}", warmup.row, warmup.steps, warmup.seed))
 }
 
+/// A finished warm-up, checked against the configuration this code resolves for it.
+#[derive(Debug, Clone)]
+pub struct FinishedWarmup {
+    /// Its folder ([`warmup_dir`]).
+    pub dir: PathBuf,
+    /// Its configuration.
+    pub config: TrainConfig,
+    /// Its `checksums.json`.
+    pub checksums: RunChecksums,
+}
+
+impl FinishedWarmup {
+    /// The finished warm-up `warmup` in `dir`: its `config.json` must be `warmup` byte for
+    /// byte and its `checksums.json` readable.
+    ///
+    /// # Errors
+    /// A missing or unreadable file, or a configuration of another code version (the message
+    /// says to remove the folder).
+    pub fn read(dir: &Path, warmup: &TrainConfig) -> Result<FinishedWarmup> {
+        let run = RunDir::new(dir);
+        let config_path = run.config();
+        let written = crate::data::io::read(&config_path)?;
+        if written != serde_json::to_vec_pretty(warmup).expect("config serialises") {
+            return Err(Error::invalid(
+                config_path.display().to_string(),
+                format!(
+                    "expected the configuration of the warm-up {} ({} steps, seed {}), found another (an older code version?); remove {} to train it again",
+                    warmup.row,
+                    warmup.steps,
+                    warmup.seed,
+                    dir.display()
+                ),
+            ));
+        }
+        let checksums_path = run.checksums();
+        let bytes = crate::data::io::read(&checksums_path)?;
+        let checksums = serde_json::from_slice(&bytes).map_err(|e| {
+            Error::parse(&checksums_path, format!("expected the warm-up's checksums: {e}"))
+        })?;
+        Ok(FinishedWarmup { dir: dir.to_path_buf(), config: warmup.clone(), checksums })
+    }
+}
+
+/// Where a run's networks start.
+#[derive(Debug, Clone)]
+pub enum StartingPoint {
+    /// Every network from the run's seed.
+    Seeded,
+    /// The pose net from a finished warm-up's, the rest from the seed.
+    PoseWarmUp(FinishedWarmup),
+}
+
 /// The networks of `config` at step 0: [`Model::new`], with the warm-up's pose net in place
-/// of the seeded one when the row asks for it (training the warm-up first when it has not
-/// finished). A brightness head, which the warm-up row has not, keeps its own start
-/// (a = 1, b = 0).
+/// of the seeded one when the row starts from one. A brightness head, which the warm-up row
+/// has not, keeps its own start (a = 1, b = 0).
 ///
 /// # Errors
-/// If the warm-up cannot be trained, its directory holds another configuration, or its
-/// weights do not match its checksums.
-pub fn initial_model(config: &TrainConfig, options: &RunOptions, device: &Device) -> Result<Model> {
+/// If `start` is not the start `config` needs (a warm-up row given none, or another
+/// warm-up; a row without one given one), or the warm-up's weights cannot be read or do not
+/// match its checksums.
+pub fn initial_model(
+    config: &TrainConfig,
+    start: &StartingPoint,
+    device: &Device,
+) -> Result<Model> {
     let mut model = Model::new(config, device);
-    let Some(warmup) = warmup_config(config)? else {
-        return Ok(model);
+    let finished = match (warmup_config(config)?, start) {
+        (None, StartingPoint::Seeded) => return Ok(model),
+        (Some(warmup), StartingPoint::PoseWarmUp(finished)) if finished.config == warmup => {
+            finished
+        }
+        (needed, given) => {
+            let needed = needed.map_or("none".to_string(), |w| format!("the warm-up {}", w.row));
+            let given = match given {
+                StartingPoint::Seeded => "a seeded start".to_string(),
+                StartingPoint::PoseWarmUp(f) => format!("the warm-up in {}", f.dir.display()),
+            };
+            return Err(Error::invalid(
+                "training start",
+                format!("row {} needs {needed} as its start, found {given}", config.row),
+            ));
+        }
     };
-    let dir = warmup_dir(&options.runs_dir, &warmup);
-    let expected = finished_warmup(&dir, &warmup, options)?;
-    let path = checkpoint::checkpoint_dir(&dir).join("model.bpk");
-    let trained = Model::new(&warmup, device).try_load_file(&path).map_err(|e| {
+    let path = checkpoint::checkpoint_dir(&finished.dir).join("model.bpk");
+    let warmup = &finished.config;
+    let trained = Model::new(warmup, device).try_load_file(&path).map_err(|e| {
         Error::invalid(
             path.display().to_string(),
             format!("expected the final checkpoint of the warm-up {}: {e}", warmup.row),
         )
     })?;
     let found = trained.weights_checksum().0;
-    if found != expected.weights {
+    if found != finished.checksums.weights {
         return Err(Error::invalid(
             path.display().to_string(),
             format!(
                 "expected the warm-up's weights of sha256 {} (its checksums.json), found {found}; remove {} to train it again",
-                expected.weights,
-                dir.display()
+                finished.checksums.weights,
+                finished.dir.display()
             ),
         ));
     }
@@ -90,64 +160,4 @@ pub fn initial_model(config: &TrainConfig, options: &RunOptions, device: &Device
         decoder: PoseDecoder { brightness: model.pose.decoder.brightness, ..decoder },
     };
     Ok(model)
-}
-
-/// Trains (or resumes) the warm-up `warmup` in `dir` to its last step, with periodic
-/// checkpoints whatever the row's own options say.
-fn train_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Result<()> {
-    if options.progress {
-        eprintln!(
-            "pose warm-up: row {} for {} steps from scratch, shared by every {} row of seed {} (runs once; {})",
-            warmup.row,
-            warmup.steps,
-            warmup.profile.name(),
-            warmup.seed,
-            dir.display()
-        );
-    }
-    let warmup_options = RunOptions {
-        resume: true,
-        force: false,
-        stop_after: None,
-        checkpoints: Checkpoints::Periodic,
-        ..options.clone()
-    };
-    match run_row_in(warmup, &warmup_options, dir)? {
-        RunStatus::Finished { .. } => Ok(()),
-        RunStatus::Stopped { steps } => Err(Error::invalid(
-            dir.display().to_string(),
-            format!("the warm-up stopped after {steps} of {} steps", warmup.steps),
-        )),
-    }
-}
-
-/// The checksums of the finished warm-up in `dir`, training or resuming it first.
-fn finished_warmup(dir: &Path, warmup: &TrainConfig, options: &RunOptions) -> Result<RunChecksums> {
-    let checksums_path = RunDir::new(dir).checksums();
-    // A second process that needs the same warm-up waits for the first one's instead of
-    // training into the same folder.
-    let wait = || {
-        if options.progress {
-            eprintln!("waiting for another process that is training the warm-up {}", dir.display());
-        }
-    };
-    build_once(dir, || checksums_path.is_file(), wait, || train_warmup(dir, warmup, options))?;
-    let config_path = RunDir::new(dir).config();
-    let written = crate::data::io::read(&config_path)?;
-    if written != serde_json::to_vec_pretty(warmup).expect("config serialises") {
-        return Err(Error::invalid(
-            config_path.display().to_string(),
-            format!(
-                "expected the configuration of the warm-up {} ({} steps, seed {}), found another (an older code version?); remove {} to train it again",
-                warmup.row,
-                warmup.steps,
-                warmup.seed,
-                dir.display()
-            ),
-        ));
-    }
-    let bytes = crate::data::io::read(&checksums_path)?;
-    serde_json::from_slice(&bytes).map_err(|e| {
-        Error::parse(&checksums_path, format!("expected the warm-up's checksums: {e}"))
-    })
 }

@@ -6,8 +6,9 @@ use monodepth_repro::backend::autodiff_device;
 use monodepth_repro::nn::init::parameter_checksums;
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, PoseInit, TrainProfile};
 use monodepth_repro::train::model::Model;
+use monodepth_repro::train::prerequisites::{Prerequisite, prepare, prerequisites};
 use monodepth_repro::train::run::Checkpoints;
-use monodepth_repro::train::warmup::{initial_model, warmup_config, warmup_dir};
+use monodepth_repro::train::warmup::{StartingPoint, initial_model, warmup_config, warmup_dir};
 use monodepth_repro::train::{TrainConfig, run_row};
 
 /// A smoke row that starts from a 2-step S1 warm-up.
@@ -25,7 +26,9 @@ fn a_row_starts_from_the_warm_ups_pose_net_and_its_own_depth_net() {
     // R3: the brightness head, which S1 has not, keeps its own zero start.
     let config = warmed("R3");
     let device = autodiff_device();
-    let start = initial_model(&config, &options, &device).unwrap();
+    let start = prepare(&config, &options).unwrap();
+    assert!(matches!(start, StartingPoint::PoseWarmUp(_)));
+    let start = initial_model(&config, &start, &device).unwrap();
 
     let warmup = warmup_config(&config).unwrap().unwrap();
     assert_eq!((warmup.row.as_str(), warmup.steps), ("S1", 2));
@@ -81,4 +84,33 @@ fn the_warm_up_runs_once_and_a_tampered_one_is_refused() {
     let forced = monodepth_repro::train::RunOptions { force: true, ..options };
     let error = run_row(&warmed("R2"), &forced).unwrap_err().to_string();
     assert!(error.contains("warm-up's weights") && error.contains("remove"), "{error}");
+}
+
+#[test]
+fn the_warm_up_is_an_explicit_prerequisite_and_a_wrong_start_is_refused() {
+    let runs = tempfile::tempdir().unwrap();
+    let config = warmed("R2");
+    let warmup = warmup_config(&config).unwrap().unwrap();
+    let listed = prerequisites(&config, runs.path()).unwrap();
+    let expected =
+        vec![Prerequisite::PoseWarmUp { dir: warmup_dir(runs.path(), &warmup), config: warmup }];
+    assert_eq!(listed, expected);
+    assert!(!listed[0].finished());
+    assert!(prerequisites(&listed_config(&listed[0]), runs.path()).unwrap().is_empty());
+
+    // A warm-up row given a seeded start, or a row without one given one, is an error.
+    let device = autodiff_device();
+    let error = initial_model(&config, &StartingPoint::Seeded, &device).unwrap_err().to_string();
+    assert!(error.contains("needs the warm-up S1") && error.contains("a seeded start"), "{error}");
+    let options = super::options(runs.path(), Checkpoints::Off);
+    let start = prepare(&config, &options).unwrap();
+    assert!(listed[0].finished());
+    let scratch = listed_config(&listed[0]);
+    let error = initial_model(&scratch, &start, &device).unwrap_err().to_string();
+    assert!(error.contains("needs none") && error.contains("the warm-up in"), "{error}");
+}
+
+fn listed_config(prerequisite: &Prerequisite) -> TrainConfig {
+    let Prerequisite::PoseWarmUp { config, .. } = prerequisite;
+    config.clone()
 }
