@@ -13,5 +13,6 @@ pub mod illumination;
 pub mod masks;
 pub mod metrics;
 pub mod photometric;
+pub mod photometric_kernel;
 pub mod reduce;
 pub mod sources;

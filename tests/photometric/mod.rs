@@ -2,6 +2,7 @@
 //! bad input and one snapshot (the goldens are checked in conformance).
 
 mod bad_input;
+mod fused;
 mod gradients;
 mod oracle;
 mod properties;

@@ -1,0 +1,411 @@
+//! monodepth2's photometric error (SSIM and L1) as one fused pass with a hand-written
+//! backward, for the flex autodiff backend the crate trains on.
+//!
+//! # Why
+//! [`photometric_error`] composes the error from about forty small tensor operations
+//! (reflection pads, nine shifted slices per box mean, products, the SSIM ratio, the clamp,
+//! two channel means), and autodiff records every one of them: per training step that is 16
+//! calls (2 sources and 2 identity errors at 4 scales) at full resolution. Here the forward is
+//! one pass over the pixels and the backward is the analytic gradient in two passes.
+//!
+//! # Same values
+//! The forward performs, per pixel, the same f32 operations in the same order as the
+//! composition (box sums in row-major window order, then `/ 9`, the SSIM formula term by term,
+//! the channel sums from 0 in channel order, then `/ C`), so it returns the composition's bits
+//! (checked by the tests). The backward is the same derivative summed in another order, so
+//! gradients agree to float rounding.
+//!
+//! # Backward
+//! With `S = n / d` the SSIM of one pixel and channel (see [`super::photometric::ssim_loss`]),
+//! the gradient by the box sums of the window is a per-pixel coefficient for each of the five
+//! moments; every window element `(x_q, y_q)` then receives
+//! `A_x + 2 x_q B + y_q C` (and `A_y + 2 y_q B + x_q C` for the target). Summing those over the
+//! windows that contain a pixel is the adjoint of the reflected 3x3 box sum, done separably:
+//! along the row (in the same task as the coefficients) and then along the column.
+//!
+//! # Determinism
+//! Every output element is written by exactly one rayon task, which sums in a fixed order
+//! (window order, channels ascending, adjoint contributions by ascending output index), so
+//! results do not depend on the thread count.
+
+use burn::tensor::{DType, Device, Tensor, TensorData};
+use burn_autodiff::Autodiff;
+use burn_autodiff::NodeId;
+use burn_autodiff::checkpoint::base::Checkpointer;
+use burn_autodiff::checkpoint::strategy::NoCheckpointing;
+use burn_autodiff::grads::Gradients;
+use burn_autodiff::ops::{Backward, Ops, OpsKind};
+use burn_flex::{Flex, FlexTensor};
+use rayon::prelude::*;
+
+use super::check;
+use super::photometric::{PhotometricMix, SSIM_C1, SSIM_C2, photometric_error};
+
+/// Shapes and weights of one call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Geometry {
+    batch: usize,
+    channels: usize,
+    height: usize,
+    width: usize,
+    /// Weight of the SSIM term (f32, as the composition rounds it).
+    alpha: f32,
+    /// Weight of the L1 term, `1 - alpha` rounded from f64.
+    beta: f32,
+}
+
+impl Geometry {
+    fn plane(&self) -> usize {
+        self.height * self.width
+    }
+}
+
+/// The unpadded index of padded index `p` (`0..n + 2`) under reflection padding of 1:
+/// `-1 -> 1` and `n -> n - 2` (the edge is not repeated).
+fn reflect(p: usize, n: usize) -> usize {
+    if p == 0 {
+        1
+    } else if p == n + 1 {
+        n - 2
+    } else {
+        p - 1
+    }
+}
+
+/// For every output index `r` of an axis of length `n`, the three unpadded indices its 3x3
+/// window reads, in window order.
+fn windows(n: usize) -> Vec<[usize; 3]> {
+    (0..n).map(|r| [reflect(r, n), reflect(r + 1, n), reflect(r + 2, n)]).collect()
+}
+
+/// The adjoint of [`windows`] as a compressed list: for every unpadded index `i`, the output
+/// indices whose window reads `i` (with multiplicity, ascending), at
+/// `index[start[i]..start[i + 1]]`.
+struct Adjoint {
+    start: Vec<usize>,
+    index: Vec<usize>,
+}
+
+impl Adjoint {
+    fn new(n: usize) -> Self {
+        let mut lists = vec![Vec::new(); n];
+        for (r, window) in windows(n).iter().enumerate() {
+            for &i in window {
+                lists[i].push(r);
+            }
+        }
+        let mut start = vec![0];
+        let mut index = Vec::new();
+        for list in lists {
+            index.extend(list);
+            start.push(index.len());
+        }
+        Adjoint { start, index }
+    }
+
+    fn of(&self, i: usize) -> &[usize] {
+        &self.index[self.start[i]..self.start[i + 1]]
+    }
+}
+
+/// The SSIM of one pixel and channel with the intermediate values its derivative needs.
+#[derive(Debug, Clone, Copy)]
+struct Pixel {
+    mu_x: f32,
+    mu_y: f32,
+    n1: f32,
+    n2: f32,
+    d1: f32,
+    d2: f32,
+    /// `n / d`.
+    ratio: f32,
+    /// `(1 - n / d) / 2` before the clamp.
+    raw: f32,
+}
+
+impl Pixel {
+    /// The SSIM loss of the pixel: `raw` clamped to `[0, 1]` (as burn's clamp: a NaN stays).
+    fn loss(&self) -> f32 {
+        self.raw.clamp(0.0, 1.0)
+    }
+
+    /// Whether the clamp passes the gradient: burn's clamp masks only `raw > 1` and `raw < 0`
+    /// (its bounds and NaN pass).
+    fn passes(&self) -> bool {
+        (0.0..=1.0).contains(&self.raw) || self.raw.is_nan()
+    }
+}
+
+/// The SSIM of the window `rows x cols` of one channel plane, in the composition's order.
+fn pixel(x: &[f32], y: &[f32], width: usize, rows: [usize; 3], cols: [usize; 3]) -> Pixel {
+    let at = |k: usize| rows[k / 3] * width + cols[k % 3];
+    let (a, b) = (x[at(0)], y[at(0)]);
+    let (mut sx, mut sy, mut sxx, mut syy, mut sxy) = (a, b, a * a, b * b, a * b);
+    for k in 1..9 {
+        let (a, b) = (x[at(k)], y[at(k)]);
+        sx += a;
+        sy += b;
+        sxx += a * a;
+        syy += b * b;
+        sxy += a * b;
+    }
+    let mu_x = sx / 9.0;
+    let mu_y = sy / 9.0;
+    let mu_x_sq = mu_x * mu_x;
+    let mu_y_sq = mu_y * mu_y;
+    let mu_xy = mu_x * mu_y;
+    let sigma_x = sxx / 9.0 - mu_x_sq;
+    let sigma_y = syy / 9.0 - mu_y_sq;
+    let sigma_xy = sxy / 9.0 - mu_xy;
+    let n1 = mu_xy * 2.0 + SSIM_C1;
+    let n2 = sigma_xy * 2.0 + SSIM_C2;
+    let d1 = (mu_x_sq + mu_y_sq) + SSIM_C1;
+    let d2 = (sigma_x + sigma_y) + SSIM_C2;
+    let ratio = (n1 * n2) / (d1 * d2);
+    let raw = (-ratio + 1.0) / 2.0;
+    Pixel { mu_x, mu_y, n1, n2, d1, d2, ratio, raw }
+}
+
+/// The forward pass on host data: `[B, 1, H, W]` from `[B, C, H, W]` inputs.
+fn forward(g: &Geometry, pred: &[f32], target: &[f32]) -> Vec<f32> {
+    let (rows, cols) = (windows(g.height), windows(g.width));
+    let (plane, w) = (g.plane(), g.width);
+    let channels = g.channels as f32;
+    let mut out = vec![0f32; g.batch * plane];
+    out.par_chunks_mut(w).enumerate().for_each(|(br, row)| {
+        let (b, r) = (br / g.height, br % g.height);
+        let mut ssim = vec![0f32; w];
+        let mut l1 = vec![0f32; w];
+        for c in 0..g.channels {
+            let x = &pred[(b * g.channels + c) * plane..][..plane];
+            let y = &target[(b * g.channels + c) * plane..][..plane];
+            for s in 0..w {
+                ssim[s] += pixel(x, y, w, rows[r], cols[s]).loss();
+                l1[s] += (y[r * w + s] - x[r * w + s]).abs();
+            }
+        }
+        for s in 0..w {
+            row[s] = (ssim[s] / channels) * g.alpha + (l1[s] / channels) * g.beta;
+        }
+    });
+    out
+}
+
+/// burn's `sign` on flex: 0 at 0 (so `|x|` has derivative 0 there) and at NaN.
+fn sign(v: f32) -> f32 {
+    if v.is_nan() || v == 0.0 { 0.0 } else { 1.0f32.copysign(v) }
+}
+
+/// The per-pixel coefficients of one channel row, already summed along the row by the
+/// adjoint of the column windows: `[A_x, A_y, B, C]` per pixel (see the module doc).
+fn coefficient_rows(g: &Geometry, pred: &[f32], target: &[f32], grad: &[f32]) -> Vec<[f32; 4]> {
+    let (rows, cols) = (windows(g.height), windows(g.width));
+    let adjoint = Adjoint::new(g.width);
+    let (plane, w) = (g.plane(), g.width);
+    let channels = g.channels as f32;
+    let mut out = vec![[0f32; 4]; g.batch * g.channels * plane];
+    out.par_chunks_mut(w).enumerate().for_each(|(bcr, row)| {
+        let (bc, r) = (bcr / g.height, bcr % g.height);
+        let b = bc / g.channels;
+        let x = &pred[bc * plane..][..plane];
+        let y = &target[bc * plane..][..plane];
+        let upstream = &grad[(b * g.height + r) * w..][..w];
+        let mut coefficients = vec![[0f32; 4]; w];
+        for s in 0..w {
+            let p = pixel(x, y, w, rows[r], cols[s]);
+            let g_loss = (upstream[s] * g.alpha) / channels;
+            let g_ratio = if p.passes() { -(g_loss / 2.0) } else { 0.0 };
+            let d = p.d1 * p.d2;
+            let g_n = g_ratio / d;
+            let g_d = -(g_ratio * p.ratio) / d;
+            let g_n1 = g_n * p.n2;
+            let g_n2 = g_n * p.n1;
+            let g_d1 = g_d * p.d2;
+            let g_d2 = g_d * p.d1;
+            // n1 = 2 mu_x mu_y + C1, n2 = 2 (avg(xy) - mu_x mu_y) + C2,
+            // d1 = mu_x^2 + mu_y^2 + C1, d2 = avg(x^2) - mu_x^2 + avg(y^2) - mu_y^2 + C2.
+            let g_sigma_xy = 2.0 * g_n2;
+            let g_mu_xy = 2.0 * g_n1 - g_sigma_xy;
+            let g_mu_sq = g_d1 - g_d2;
+            let g_mu_x = p.mu_y * g_mu_xy + 2.0 * p.mu_x * g_mu_sq;
+            let g_mu_y = p.mu_x * g_mu_xy + 2.0 * p.mu_y * g_mu_sq;
+            coefficients[s] = [g_mu_x / 9.0, g_mu_y / 9.0, 2.0 * g_d2 / 9.0, g_sigma_xy / 9.0];
+        }
+        for (j, value) in row.iter_mut().enumerate() {
+            let mut sum = [0f32; 4];
+            for &s in adjoint.of(j) {
+                for m in 0..4 {
+                    sum[m] += coefficients[s][m];
+                }
+            }
+            *value = sum;
+        }
+    });
+    out
+}
+
+/// Which input a gradient is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Input {
+    Pred,
+    Target,
+}
+
+/// The gradient of one input `[B, C, H, W]` from the row-summed coefficients.
+fn input_gradient(
+    g: &Geometry,
+    input: Input,
+    pred: &[f32],
+    target: &[f32],
+    grad: &[f32],
+    summed: &[[f32; 4]],
+) -> Vec<f32> {
+    let adjoint = Adjoint::new(g.height);
+    let (plane, w) = (g.plane(), g.width);
+    let channels = g.channels as f32;
+    let (own, other, a, l1_sign) = match input {
+        Input::Pred => (pred, target, 0, -1.0f32),
+        Input::Target => (target, pred, 1, 1.0f32),
+    };
+    let mut out = vec![0f32; g.batch * g.channels * plane];
+    out.par_chunks_mut(w).enumerate().for_each(|(bci, row)| {
+        let (bc, i) = (bci / g.height, bci % g.height);
+        let b = bc / g.channels;
+        let upstream = &grad[(b * g.height + i) * w..][..w];
+        let base = bc * plane + i * w;
+        for (j, value) in row.iter_mut().enumerate() {
+            let mut sum = [0f32; 4];
+            for &r in adjoint.of(i) {
+                let coefficients = summed[bc * plane + r * w + j];
+                for m in 0..4 {
+                    sum[m] += coefficients[m];
+                }
+            }
+            let (mine, theirs) = (own[base + j], other[base + j]);
+            let ssim = sum[a] + mine * sum[2] + theirs * sum[3];
+            let g_l1 = (upstream[j] * g.beta) / channels;
+            let l1 = l1_sign * (g_l1 * sign(target[base + j] - pred[base + j]));
+            *value = ssim + l1;
+        }
+    });
+    out
+}
+
+fn host(t: FlexTensor) -> Vec<f32> {
+    Tensor::<4>::from_primitive::<Flex>(t).into_data().try_to_vec::<f32>().expect("f32 tensor")
+}
+
+fn unhost(g: &Geometry, data: Vec<f32>, channels: usize, device: &Device) -> FlexTensor {
+    let shape = [g.batch, channels, g.height, g.width];
+    Tensor::<4>::from_data(TensorData::new(data, shape), device)
+        .try_into_primitive::<Flex>()
+        .expect("a flex tensor")
+}
+
+#[derive(Debug)]
+struct PhotometricBackward;
+
+impl Backward<Flex, 2> for PhotometricBackward {
+    type State = (NodeId, NodeId, Geometry);
+
+    fn backward(
+        self,
+        ops: Ops<Self::State, 2>,
+        grads: &mut Gradients,
+        checkpointer: &mut Checkpointer,
+    ) {
+        let [node_pred, node_target] = ops.parents;
+        let grad = grads.consume::<Flex>(&ops.node);
+        let (pred, target, g) = ops.state;
+        let device = Tensor::<4>::from_primitive::<Flex>(grad.clone()).device();
+        let pred = host(checkpointer.retrieve_node_output::<FlexTensor>(pred));
+        let target = host(checkpointer.retrieve_node_output::<FlexTensor>(target));
+        let grad = host(grad);
+        let summed = coefficient_rows(&g, &pred, &target, &grad);
+        for (node, input) in [(node_pred, Input::Pred), (node_target, Input::Target)] {
+            if let Some(node) = node {
+                let gradient = input_gradient(&g, input, &pred, &target, &grad, &summed);
+                grads.register::<Flex>(node.id, unhost(&g, gradient, g.channels, &device));
+            }
+        }
+    }
+}
+
+/// monodepth2's per-pixel photometric error, fused into one pass with an analytic backward
+/// on the flex autodiff backend; elsewhere the composition [`photometric_error`].
+///
+/// # Formula
+/// The one of [`photometric_error`]:
+/// ```text
+/// l1   = mean over channels of |target - pred|
+/// ssim = mean over channels of ssim_loss(pred, target)
+/// out  = alpha ssim + (1 - alpha) l1        (SsimAndL1 { alpha })
+/// out  = l1                                 (L1Only: the composition)
+/// ```
+/// The gradient is that of the composition: through the reflected indices of the padding,
+/// zero where the clamp of the SSIM map is active (`raw < 0` or `raw > 1`, as burn masks),
+/// and `sign(target - pred)` with `sign(0) = 0` for the L1 term (burn's `abs` backward).
+///
+/// # Shapes
+/// `pred`, `target`: `[B,C,H,W]` with H, W >= 2; returns `[B,1,H,W]`.
+///
+/// # Panics
+/// If the shapes differ, or (with SSIM) H or W is below 2.
+///
+/// # Reference
+/// monodepth2 `trainer.py Trainer.compute_reprojection_loss` (reference-semantics.md 2.2),
+/// as [`photometric_error`].
+///
+/// # Difference
+/// None in the values: on flex autodiff with f32 tensors and `SsimAndL1` the forward
+/// computes the composition's operations in its order (same bits); the gradient sums the
+/// same derivative in another order (agrees to float rounding, tested against the
+/// composition). Any other backend, dtype or mix runs [`photometric_error`] itself.
+pub fn photometric_error_fused(
+    pred: Tensor<4>,
+    target: Tensor<4>,
+    mix: PhotometricMix,
+) -> Tensor<4> {
+    let function = "photometric_error_fused";
+    check::same_shape(function, ("pred", &pred), ("target", &target));
+    let PhotometricMix::SsimAndL1 { alpha } = mix else {
+        return photometric_error(pred, target, mix);
+    };
+    check::min_spatial(function, "pred", &pred, 2);
+    if pred.dtype() != DType::F32 || target.dtype() != DType::F32 {
+        return photometric_error(pred, target, mix);
+    }
+    type Ad = Autodiff<Flex>;
+    let tracked =
+        (pred.clone().try_into_primitive::<Ad>(), target.clone().try_into_primitive::<Ad>());
+    let (Ok(pred_ad), Ok(target_ad)) = tracked else {
+        return photometric_error(pred, target, mix);
+    };
+    let [batch, channels, height, width] = pred.dims();
+    let g = Geometry {
+        batch,
+        channels,
+        height,
+        width,
+        alpha: alpha as f32,
+        beta: (1.0 - alpha) as f32,
+    };
+    let output = |pred: &FlexTensor, target: &FlexTensor| {
+        let out = forward(&g, &host(pred.clone()), &host(target.clone()));
+        let device = Tensor::<4>::from_primitive::<Flex>(pred.clone()).device();
+        unhost(&g, out, 1, &device)
+    };
+    let out = match PhotometricBackward
+        .prepare::<NoCheckpointing>([pred_ad.node(), target_ad.node()])
+        .compute_bound()
+        .stateful()
+    {
+        OpsKind::Tracked(mut prep) => {
+            let state = (prep.checkpoint(&pred_ad), prep.checkpoint(&target_ad), g);
+            let out = output(pred_ad.primitive(), target_ad.primitive());
+            prep.finish(state, out)
+        }
+        OpsKind::UnTracked(prep) => prep.finish(output(pred_ad.primitive(), target_ad.primitive())),
+    };
+    Tensor::from_primitive::<Ad>(out)
+}
