@@ -2,8 +2,9 @@
 
 use burn::tensor::{Distribution, Tensor};
 use criterion::{BenchmarkId, Criterion, criterion_group};
-use monodepth_repro::backend::default_device;
+use monodepth_repro::backend::{autodiff_device, default_device};
 use monodepth_repro::ops::photometric::*;
+use monodepth_repro::ops::photometric_kernel::photometric_error_fused;
 
 const SIZES: [[usize; 2]; 2] = [[64, 224], [192, 640]];
 
@@ -50,6 +51,34 @@ fn bench(c: &mut Criterion) {
         });
         group.bench_function(BenchmarkId::new("edge_aware_smoothness", &label), |bench| {
             bench.iter(|| edge_aware_smoothness(disp.clone(), x.clone()))
+        });
+    }
+    group.finish();
+    forward_backward(c);
+}
+
+/// A photometric error function.
+type Kernel = fn(Tensor<4>, Tensor<4>, PhotometricMix) -> Tensor<4>;
+
+/// The composed and the fused photometric error, forward and backward on autodiff (the
+/// warped image tracked, the target not, as in training), at the S2 step's image size.
+fn forward_backward(c: &mut Criterion) {
+    let device = autodiff_device();
+    let mut group = c.benchmark_group("photometric_backward");
+    group.sample_size(10);
+    let shape = [4, 3, 64, 224];
+    let image = || Tensor::<4>::random(shape, Distribution::Uniform(0.0, 1.0), &device);
+    let (pred, target) = (image(), image());
+    let kernels: [(&str, Kernel); 2] =
+        [("composed", photometric_error), ("fused", photometric_error_fused)];
+    for (name, kernel) in kernels {
+        group.bench_function(BenchmarkId::new(name, "64x224"), |bench| {
+            bench.iter(|| {
+                let pred = pred.clone().detach().require_grad();
+                let out = kernel(pred.clone(), target.clone(), PhotometricMix::default());
+                let grads = out.sum().backward();
+                pred.grad(&grads).expect("a gradient")
+            })
         });
     }
     group.finish();

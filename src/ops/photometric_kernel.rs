@@ -108,62 +108,126 @@ impl Adjoint {
     }
 }
 
-/// The SSIM of one pixel and channel with the intermediate values its derivative needs.
-#[derive(Debug, Clone, Copy)]
-struct Pixel {
-    mu_x: f32,
-    mu_y: f32,
-    n1: f32,
-    n2: f32,
-    d1: f32,
-    d2: f32,
+/// The SSIM terms of one row of one channel plane, one entry per column: the intermediate
+/// values the derivative needs (structure of arrays, so the loops vectorise).
+struct Row {
+    mu_x: Vec<f32>,
+    mu_y: Vec<f32>,
+    n1: Vec<f32>,
+    n2: Vec<f32>,
+    d1: Vec<f32>,
+    d2: Vec<f32>,
     /// `n / d`.
-    ratio: f32,
+    ratio: Vec<f32>,
     /// `(1 - n / d) / 2` before the clamp.
-    raw: f32,
+    raw: Vec<f32>,
+    /// Scratch: the five box sums.
+    sums: [Vec<f32>; 5],
 }
 
-impl Pixel {
-    /// The SSIM loss of the pixel: `raw` clamped to `[0, 1]` (as burn's clamp: a NaN stays).
-    fn loss(&self) -> f32 {
-        self.raw.clamp(0.0, 1.0)
+impl Row {
+    fn new(width: usize) -> Self {
+        let v = || vec![0f32; width];
+        Row {
+            mu_x: v(),
+            mu_y: v(),
+            n1: v(),
+            n2: v(),
+            d1: v(),
+            d2: v(),
+            ratio: v(),
+            raw: v(),
+            sums: [v(), v(), v(), v(), v()],
+        }
     }
 
-    /// Whether the clamp passes the gradient: burn's clamp masks only `raw > 1` and `raw < 0`
-    /// (its bounds and NaN pass).
-    fn passes(&self) -> bool {
-        (0.0..=1.0).contains(&self.raw) || self.raw.is_nan()
+    /// The terms of output row `r` of the planes `x`, `y` (`H x W`), in the composition's
+    /// order: each box sum adds the nine window elements in row-major window order.
+    fn compute(
+        &mut self,
+        x: &[f32],
+        y: &[f32],
+        width: usize,
+        rows: [usize; 3],
+        cols: &[[usize; 3]],
+    ) {
+        let w = width;
+        let [sx, sy, sxx, syy, sxy] = &mut self.sums;
+        let (sx, sy, sxx, syy, sxy) =
+            (&mut sx[..w], &mut sy[..w], &mut sxx[..w], &mut syy[..w], &mut sxy[..w]);
+        // The first and last columns read reflected neighbours: one pixel at a time.
+        let mut edge = |s: usize| {
+            let at = |k: usize| rows[k / 3] * w + cols[s][k % 3];
+            let (a, b) = (x[at(0)], y[at(0)]);
+            let mut acc = [a, b, a * a, b * b, a * b];
+            for k in 1..9 {
+                let (a, b) = (x[at(k)], y[at(k)]);
+                for (m, v) in acc.iter_mut().zip([a, b, a * a, b * b, a * b]) {
+                    *m += v;
+                }
+            }
+            [sx[s], sy[s], sxx[s], syy[s], sxy[s]] = acc;
+        };
+        edge(0);
+        edge(w - 1);
+        // Columns 1..w-1 read columns s-1, s, s+1: window element k is a shifted slice.
+        let inner = w - 2;
+        for k in 0..9 {
+            let (row, dx) = (rows[k / 3] * w, k % 3);
+            let xs = &x[row + dx..][..inner];
+            let ys = &y[row + dx..][..inner];
+            let (sx, sy) = (&mut sx[1..w - 1], &mut sy[1..w - 1]);
+            let (sxx, syy, sxy) = (&mut sxx[1..w - 1], &mut syy[1..w - 1], &mut sxy[1..w - 1]);
+            if k == 0 {
+                for t in 0..inner {
+                    let (a, b) = (xs[t], ys[t]);
+                    (sx[t], sy[t], sxx[t], syy[t], sxy[t]) = (a, b, a * a, b * b, a * b);
+                }
+            } else {
+                for t in 0..inner {
+                    let (a, b) = (xs[t], ys[t]);
+                    sx[t] += a;
+                    sy[t] += b;
+                    sxx[t] += a * a;
+                    syy[t] += b * b;
+                    sxy[t] += a * b;
+                }
+            }
+        }
+        let (mu_x, mu_y) = (&mut self.mu_x[..w], &mut self.mu_y[..w]);
+        let (n1, n2, d1, d2) =
+            (&mut self.n1[..w], &mut self.n2[..w], &mut self.d1[..w], &mut self.d2[..w]);
+        let (ratio, raw) = (&mut self.ratio[..w], &mut self.raw[..w]);
+        for s in 0..w {
+            let mx = sx[s] / 9.0;
+            let my = sy[s] / 9.0;
+            let mx_sq = mx * mx;
+            let my_sq = my * my;
+            let mxy = mx * my;
+            let sigma_x = sxx[s] / 9.0 - mx_sq;
+            let sigma_y = syy[s] / 9.0 - my_sq;
+            let sigma_xy = sxy[s] / 9.0 - mxy;
+            let a1 = mxy * 2.0 + SSIM_C1;
+            let a2 = sigma_xy * 2.0 + SSIM_C2;
+            let b1 = (mx_sq + my_sq) + SSIM_C1;
+            let b2 = (sigma_x + sigma_y) + SSIM_C2;
+            let q = (a1 * a2) / (b1 * b2);
+            (mu_x[s], mu_y[s], n1[s], n2[s], d1[s], d2[s]) = (mx, my, a1, a2, b1, b2);
+            ratio[s] = q;
+            raw[s] = (-q + 1.0) / 2.0;
+        }
     }
 }
 
-/// The SSIM of the window `rows x cols` of one channel plane, in the composition's order.
-fn pixel(x: &[f32], y: &[f32], width: usize, rows: [usize; 3], cols: [usize; 3]) -> Pixel {
-    let at = |k: usize| rows[k / 3] * width + cols[k % 3];
-    let (a, b) = (x[at(0)], y[at(0)]);
-    let (mut sx, mut sy, mut sxx, mut syy, mut sxy) = (a, b, a * a, b * b, a * b);
-    for k in 1..9 {
-        let (a, b) = (x[at(k)], y[at(k)]);
-        sx += a;
-        sy += b;
-        sxx += a * a;
-        syy += b * b;
-        sxy += a * b;
-    }
-    let mu_x = sx / 9.0;
-    let mu_y = sy / 9.0;
-    let mu_x_sq = mu_x * mu_x;
-    let mu_y_sq = mu_y * mu_y;
-    let mu_xy = mu_x * mu_y;
-    let sigma_x = sxx / 9.0 - mu_x_sq;
-    let sigma_y = syy / 9.0 - mu_y_sq;
-    let sigma_xy = sxy / 9.0 - mu_xy;
-    let n1 = mu_xy * 2.0 + SSIM_C1;
-    let n2 = sigma_xy * 2.0 + SSIM_C2;
-    let d1 = (mu_x_sq + mu_y_sq) + SSIM_C1;
-    let d2 = (sigma_x + sigma_y) + SSIM_C2;
-    let ratio = (n1 * n2) / (d1 * d2);
-    let raw = (-ratio + 1.0) / 2.0;
-    Pixel { mu_x, mu_y, n1, n2, d1, d2, ratio, raw }
+/// The SSIM loss: `raw` clamped to `[0, 1]` (as burn's clamp: a NaN stays).
+fn clamped(raw: f32) -> f32 {
+    raw.clamp(0.0, 1.0)
+}
+
+/// Whether the clamp passes the gradient: burn's clamp masks only `raw > 1` and `raw < 0`
+/// (its bounds and NaN pass).
+fn passes(raw: f32) -> bool {
+    (0.0..=1.0).contains(&raw) || raw.is_nan()
 }
 
 /// The forward pass on host data: `[B, 1, H, W]` from `[B, C, H, W]` inputs.
@@ -172,20 +236,23 @@ fn forward(g: &Geometry, pred: &[f32], target: &[f32]) -> Vec<f32> {
     let (plane, w) = (g.plane(), g.width);
     let channels = g.channels as f32;
     let mut out = vec![0f32; g.batch * plane];
-    out.par_chunks_mut(w).enumerate().for_each(|(br, row)| {
+    out.par_chunks_mut(w).enumerate().for_each(|(br, out)| {
         let (b, r) = (br / g.height, br % g.height);
+        let mut terms = Row::new(w);
         let mut ssim = vec![0f32; w];
         let mut l1 = vec![0f32; w];
         for c in 0..g.channels {
             let x = &pred[(b * g.channels + c) * plane..][..plane];
             let y = &target[(b * g.channels + c) * plane..][..plane];
+            terms.compute(x, y, w, rows[r], &cols);
+            let (xr, yr) = (&x[r * w..][..w], &y[r * w..][..w]);
             for s in 0..w {
-                ssim[s] += pixel(x, y, w, rows[r], cols[s]).loss();
-                l1[s] += (y[r * w + s] - x[r * w + s]).abs();
+                ssim[s] += clamped(terms.raw[s]);
+                l1[s] += (yr[s] - xr[s]).abs();
             }
         }
         for s in 0..w {
-            row[s] = (ssim[s] / channels) * g.alpha + (l1[s] / channels) * g.beta;
+            out[s] = (ssim[s] / channels) * g.alpha + (l1[s] / channels) * g.beta;
         }
     });
     out
@@ -196,52 +263,77 @@ fn sign(v: f32) -> f32 {
     if v.is_nan() || v == 0.0 { 0.0 } else { 1.0f32.copysign(v) }
 }
 
-/// The per-pixel coefficients of one channel row, already summed along the row by the
-/// adjoint of the column windows: `[A_x, A_y, B, C]` per pixel (see the module doc).
-fn coefficient_rows(g: &Geometry, pred: &[f32], target: &[f32], grad: &[f32]) -> Vec<[f32; 4]> {
+/// The adjoint of the column windows applied to one row: `out[j] = sum of row[s]` over the
+/// output columns `s` whose window reads column `j`, ascending.
+fn row_adjoint(adjoint: &Adjoint, row: &[f32], out: &mut [f32]) {
+    let w = row.len();
+    // Columns 2..w-2 are read by s = j-1, j, j+1 only; the others also through reflection.
+    let plain = if w >= 5 { 2..w - 2 } else { 0..0 };
+    for j in (0..w).filter(|j| !plain.contains(j)) {
+        let mut sum = 0f32;
+        for &s in adjoint.of(j) {
+            sum += row[s];
+        }
+        out[j] = sum;
+    }
+    if !plain.is_empty() {
+        let (a, b, c) = (&row[1..w - 3], &row[2..w - 2], &row[3..w - 1]);
+        for (t, o) in out[plain].iter_mut().enumerate() {
+            *o = (a[t] + b[t]) + c[t];
+        }
+    }
+}
+
+/// The four coefficient maps `[A_x, A_y, B, C]`, each `[B, C, H, W]`, already summed along
+/// the rows by the adjoint of the column windows (see the module doc).
+fn coefficient_maps(g: &Geometry, pred: &[f32], target: &[f32], grad: &[f32]) -> [Vec<f32>; 4] {
     let (rows, cols) = (windows(g.height), windows(g.width));
     let adjoint = Adjoint::new(g.width);
     let (plane, w) = (g.plane(), g.width);
     let channels = g.channels as f32;
-    let mut out = vec![[0f32; 4]; g.batch * g.channels * plane];
-    out.par_chunks_mut(w).enumerate().for_each(|(bcr, row)| {
-        let (bc, r) = (bcr / g.height, bcr % g.height);
-        let b = bc / g.channels;
-        let x = &pred[bc * plane..][..plane];
-        let y = &target[bc * plane..][..plane];
-        let upstream = &grad[(b * g.height + r) * w..][..w];
-        let mut coefficients = vec![[0f32; 4]; w];
-        for s in 0..w {
-            let p = pixel(x, y, w, rows[r], cols[s]);
-            let g_loss = (upstream[s] * g.alpha) / channels;
-            let g_ratio = if p.passes() { -(g_loss / 2.0) } else { 0.0 };
-            let d = p.d1 * p.d2;
-            let g_n = g_ratio / d;
-            let g_d = -(g_ratio * p.ratio) / d;
-            let g_n1 = g_n * p.n2;
-            let g_n2 = g_n * p.n1;
-            let g_d1 = g_d * p.d2;
-            let g_d2 = g_d * p.d1;
-            // n1 = 2 mu_x mu_y + C1, n2 = 2 (avg(xy) - mu_x mu_y) + C2,
-            // d1 = mu_x^2 + mu_y^2 + C1, d2 = avg(x^2) - mu_x^2 + avg(y^2) - mu_y^2 + C2.
-            let g_sigma_xy = 2.0 * g_n2;
-            let g_mu_xy = 2.0 * g_n1 - g_sigma_xy;
-            let g_mu_sq = g_d1 - g_d2;
-            let g_mu_x = p.mu_y * g_mu_xy + 2.0 * p.mu_x * g_mu_sq;
-            let g_mu_y = p.mu_x * g_mu_xy + 2.0 * p.mu_y * g_mu_sq;
-            coefficients[s] = [g_mu_x / 9.0, g_mu_y / 9.0, 2.0 * g_d2 / 9.0, g_sigma_xy / 9.0];
-        }
-        for (j, value) in row.iter_mut().enumerate() {
-            let mut sum = [0f32; 4];
-            for &s in adjoint.of(j) {
-                for m in 0..4 {
-                    sum[m] += coefficients[s][m];
-                }
+    let n = g.batch * g.channels * plane;
+    let mut maps = [vec![0f32; n], vec![0f32; n], vec![0f32; n], vec![0f32; n]];
+    let [m0, m1, m2, m3] = &mut maps;
+    m0.par_chunks_mut(w)
+        .zip(m1.par_chunks_mut(w))
+        .zip(m2.par_chunks_mut(w).zip(m3.par_chunks_mut(w)))
+        .enumerate()
+        .for_each(|(bcr, ((o0, o1), (o2, o3)))| {
+            let (bc, r) = (bcr / g.height, bcr % g.height);
+            let b = bc / g.channels;
+            let x = &pred[bc * plane..][..plane];
+            let y = &target[bc * plane..][..plane];
+            let upstream = &grad[(b * g.height + r) * w..][..w];
+            let mut t = Row::new(w);
+            t.compute(x, y, w, rows[r], &cols);
+            let mut k = [vec![0f32; w], vec![0f32; w], vec![0f32; w], vec![0f32; w]];
+            let [k0, k1, k2, k3] = &mut k;
+            for s in 0..w {
+                let g_loss = (upstream[s] * g.alpha) / channels;
+                let g_ratio = if passes(t.raw[s]) { -(g_loss / 2.0) } else { 0.0 };
+                let d = t.d1[s] * t.d2[s];
+                let g_n = g_ratio / d;
+                let g_d = -(g_ratio * t.ratio[s]) / d;
+                let g_n1 = g_n * t.n2[s];
+                let g_n2 = g_n * t.n1[s];
+                let g_d1 = g_d * t.d2[s];
+                let g_d2 = g_d * t.d1[s];
+                // n1 = 2 mu_x mu_y + C1, n2 = 2 (avg(xy) - mu_x mu_y) + C2,
+                // d1 = mu_x^2 + mu_y^2 + C1, d2 = avg(x^2) - mu_x^2 + avg(y^2) - mu_y^2 + C2.
+                let g_sigma_xy = 2.0 * g_n2;
+                let g_mu_xy = 2.0 * g_n1 - g_sigma_xy;
+                let g_mu_sq = g_d1 - g_d2;
+                let (mx, my) = (t.mu_x[s], t.mu_y[s]);
+                k0[s] = (my * g_mu_xy + 2.0 * mx * g_mu_sq) / 9.0;
+                k1[s] = (mx * g_mu_xy + 2.0 * my * g_mu_sq) / 9.0;
+                k2[s] = 2.0 * g_d2 / 9.0;
+                k3[s] = g_sigma_xy / 9.0;
             }
-            *value = sum;
-        }
-    });
-    out
+            for (coefficients, out) in k.iter().zip([o0, o1, o2, o3]) {
+                row_adjoint(&adjoint, coefficients, out);
+            }
+        });
+    maps
 }
 
 /// Which input a gradient is for.
@@ -251,14 +343,15 @@ enum Input {
     Target,
 }
 
-/// The gradient of one input `[B, C, H, W]` from the row-summed coefficients.
+/// The gradient of one input `[B, C, H, W]` from the row-summed coefficient maps: the
+/// adjoint of the row windows, then `A + own B + other C` and the L1 term.
 fn input_gradient(
     g: &Geometry,
     input: Input,
     pred: &[f32],
     target: &[f32],
     grad: &[f32],
-    summed: &[[f32; 4]],
+    maps: &[Vec<f32>; 4],
 ) -> Vec<f32> {
     let adjoint = Adjoint::new(g.height);
     let (plane, w) = (g.plane(), g.width);
@@ -268,24 +361,27 @@ fn input_gradient(
         Input::Target => (target, pred, 1, 1.0f32),
     };
     let mut out = vec![0f32; g.batch * g.channels * plane];
-    out.par_chunks_mut(w).enumerate().for_each(|(bci, row)| {
+    out.par_chunks_mut(w).enumerate().for_each(|(bci, out)| {
         let (bc, i) = (bci / g.height, bci % g.height);
         let b = bc / g.channels;
         let upstream = &grad[(b * g.height + i) * w..][..w];
         let base = bc * plane + i * w;
-        for (j, value) in row.iter_mut().enumerate() {
-            let mut sum = [0f32; 4];
+        let mut sum = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
+        for (acc, map) in sum.iter_mut().zip([&maps[a], &maps[2], &maps[3]]) {
             for &r in adjoint.of(i) {
-                let coefficients = summed[bc * plane + r * w + j];
-                for m in 0..4 {
-                    sum[m] += coefficients[m];
+                let row = &map[bc * plane + r * w..][..w];
+                for (acc, v) in acc.iter_mut().zip(row) {
+                    *acc += v;
                 }
             }
-            let (mine, theirs) = (own[base + j], other[base + j]);
-            let ssim = sum[a] + mine * sum[2] + theirs * sum[3];
+        }
+        let [sa, sb, sc] = &sum;
+        let (own, other) = (&own[base..][..w], &other[base..][..w]);
+        let (p, t) = (&pred[base..][..w], &target[base..][..w]);
+        for j in 0..w {
+            let ssim = (sa[j] + own[j] * sb[j]) + other[j] * sc[j];
             let g_l1 = (upstream[j] * g.beta) / channels;
-            let l1 = l1_sign * (g_l1 * sign(target[base + j] - pred[base + j]));
-            *value = ssim + l1;
+            out[j] = ssim + l1_sign * (g_l1 * sign(t[j] - p[j]));
         }
     });
     out
@@ -321,10 +417,10 @@ impl Backward<Flex, 2> for PhotometricBackward {
         let pred = host(checkpointer.retrieve_node_output::<FlexTensor>(pred));
         let target = host(checkpointer.retrieve_node_output::<FlexTensor>(target));
         let grad = host(grad);
-        let summed = coefficient_rows(&g, &pred, &target, &grad);
+        let maps = coefficient_maps(&g, &pred, &target, &grad);
         for (node, input) in [(node_pred, Input::Pred), (node_target, Input::Target)] {
             if let Some(node) = node {
-                let gradient = input_gradient(&g, input, &pred, &target, &grad, &summed);
+                let gradient = input_gradient(&g, input, &pred, &target, &grad, &maps);
                 grads.register::<Flex>(node.id, unhost(&g, gradient, g.channels, &device));
             }
         }
