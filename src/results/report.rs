@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::conformance::write::write_atomic;
+use crate::data::io::write_atomic;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::results::records::{RecordChange, record_runs, sorted_subdirs};

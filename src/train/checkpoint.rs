@@ -13,7 +13,7 @@ use burn::optim::ModuleOptimizer;
 use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
-use crate::conformance::write::write_atomic;
+use crate::data::io::write_atomic;
 use crate::error::{Error, Result};
 use crate::train::config::TrainConfig;
 use crate::train::model::Model;

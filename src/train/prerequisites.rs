@@ -91,7 +91,7 @@ pub fn prepare(config: &TrainConfig, options: &RunOptions) -> Result<StartingPoi
                 };
                 let train = || train_warmup(&prerequisite, warmup, dir, options);
                 build_once(dir, || prerequisite.finished(), wait, train)?;
-                start = StartingPoint::PoseWarmUp(FinishedWarmup::read(dir, warmup)?);
+                start = StartingPoint::PoseWarmUp(Box::new(FinishedWarmup::read(dir, warmup)?));
             }
         }
     }

@@ -22,7 +22,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
 use crate::backend::{autodiff_device, default_device};
-use crate::conformance::write::write_atomic;
+use crate::data::io::write_atomic;
 use crate::data::layout::split_path;
 use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions, epoch_batches};
 use crate::determinism::checksum_bytes;

@@ -101,7 +101,7 @@ pub enum StartingPoint {
     /// Every network from the run's seed.
     Seeded,
     /// The pose net from a finished warm-up's, the rest from the seed.
-    PoseWarmUp(FinishedWarmup),
+    PoseWarmUp(Box<FinishedWarmup>),
 }
 
 /// The networks of `config` at step 0: [`Model::new`], with the warm-up's pose net in place
