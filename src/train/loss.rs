@@ -9,13 +9,18 @@
 //!   warp_f     = a_f warp_f + b_f                              (brightness rows)
 //!   pe_f       = 0.85 SSIM(warp_f, I_0) + 0.15 L1              (DW-SSIM rows: DW-SSIM)
 //!   r          = mean_f pe_f | min_f pe_f (MR) | DC-masked mean (DC) | DC-penalised min (M+D)
-//!   r          = automask(r, identity_f + 1e-5 N(0,1))        (AM rows)
+//!   r          = automask(r, identity_f + noise_s)            (AM rows; identity_f = pe of the
+//!                un-warped source without brightness; noise_s = 1e-5 N(0,1), LossInputs)
 //!   r          = r / Sigma + ln Sigma, Sigma = 10 sigma + 0.1  (uncertainty rows)
-//!   photo_s    = mean of r over the counted pixels
+//!   photo_s    = mean of r; DC, M+D: sum(r counted) / max(sum(counted), 1), pooled over B
 //!   smooth_s   = 1e-3 / 2^s edge_aware(mean_normalise(disp_s), I_0 at scale s)
-//!   bright_s   = 1e-3 / 2^s 1e-2 sum_f ((a_f - 1)^2 + b_f^2)   (brightness rows)
+//!   bright_s   = 1e-3 / 2^s 1e-2 sum_f mean_B((p_f - 1)^2 + q_f^2)  (brightness rows; (p_f, q_f)
+//!                the predicted pair in temporal order: (a_f, b_f) above is it for +1 and
+//!                its inverse (1/p, -q/p) for -1)
 //! total = sum_s (photo_s + smooth_s + bright_s) / 4 + 1e-6 / var(D_0 / mean D_0)
-//!         + motion: 0.08 sparsity + 0.4 smoothness of the normalised residual field
+//!         (D_0: every frame's scale-0 depth the step predicted)
+//!         + motion: 0.08 sparsity + 0.4 cropped smoothness of the residual fields of both
+//!           sources stacked [2B, 3, H, W], normalised by T_f's translation column
 //! ```
 //! Every choice the paper leaves open is an entry of `docs/differences.md`; the code that
 //! makes the choice cites the entry's slug.

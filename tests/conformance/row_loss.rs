@@ -133,3 +133,24 @@ fn bad_maps_and_params_are_errors_not_panics() {
     );
     fails(&case, &["inputs.transform.shape"]);
 }
+
+#[test]
+fn the_cases_pin_how_the_tie_noise_is_added() {
+    let case = golden("S2");
+    let loss = |case: &CaseSpec| evaluate(case).unwrap()["photometric"].data[0];
+    let given = loss(&case);
+    let mut zeroed = case.clone();
+    zeroed.inputs.get_mut("tie_noise").unwrap().data.iter_mut().for_each(|v| *v = 0.0);
+    let mut swapped = case.clone();
+    // [S, B, 2, H, W]: exchange the two sources' noise.
+    let noise = swapped.inputs.get_mut("tie_noise").unwrap();
+    let plane = noise.shape[3] * noise.shape[4];
+    for pair in noise.data.chunks_mut(2 * plane) {
+        let (first, second) = pair.split_at_mut(plane);
+        first.swap_with_slice(second);
+    }
+    // The case's relative tolerance (1e-4) must see each change.
+    for (what, other) in [("zeroed", loss(&zeroed)), ("swapped", loss(&swapped))] {
+        assert!((given - other).abs() > 1e-3 * given, "{what}: {other} against {given}");
+    }
+}

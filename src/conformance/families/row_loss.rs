@@ -3,21 +3,37 @@
 //! switches are params; every term of the loss is an output. Another implementation can
 //! verify its whole loss with it, not just the parts.
 //!
-//! Inputs (S scales, finest first; B batch; H x W the full resolution):
+//! Inputs (S scales, finest first; B batch; H x W the full resolution; sources in the order
+//! -1, +1 wherever two are stacked):
 //! ```text
 //! frames        [3, B, 3, H, W]  frames -1, 0, +1 in [0, 1] (un-jittered)
 //! depth         [S, B, H, W]     the target's depth per scale, upsampled to H x W, > 0
 //! disparity_s   [B, 1, H/2^s, W/2^s]  the smoothness term's map at its native scale, > 0
 //!                                (disparity_0 required; disparity_1.. for each further scale)
-//! transform     [2, B, 4, 4]     target-to-source transforms of sources -1 and +1
+//! transform     [2, B, 4, 4]     target-to-source transforms T_f of sources -1 and +1
 //! k             [B, 4, 4]        pinhole intrinsics (fx, 0, cx; 0, fy, cy); K^-1 analytic in f64
-//! source_depth  [S, 2, B, H, W]  sources' depth per scale (depth consistency, DW-SSIM), > 0
-//! sigma         [S, B, H, W]     the uncertainty sigmoid per scale (uncertainty on)
-//! tie_noise     [S, B, 2, H, W]  added to the identity errors (auto_mask true)
-//! brightness_a, brightness_b [2, B, 1]  the pose net's pair per source, in temporal order
-//!                                (source -1's is inverted before it is applied), a > 0
-//! motion        [2, B, 3, H, W]  the residual translation field per source, ramp applied
+//! source_depth  [S, 2, B, H, W]  sources' depth per scale, > 0: required with depth
+//!                                consistency or DW-SSIM, allowed with a motion map (the motion
+//!                                net's input once its ramp has started); the variance term
+//!                                covers every depth given at scale 0
+//! sigma         [S, B, H, W]     the raw uncertainty sigmoid per scale (uncertainty on);
+//!                                Sigma = sigma_scale * sigma + sigma_offset
+//! tie_noise     [S, B, 2, H, W]  added as given (already scaled) to the identity errors of
+//!                                sources -1, +1 (auto_mask true)
+//! brightness_a, brightness_b [2, B, 1]  the pose net's predicted pair per source, in temporal
+//!                                order; the warped source f becomes a'_f I_f + b'_f with
+//!                                (a', b') the pair for +1 and the inverse (1/a, -b/a) for -1;
+//!                                the penalty is on the predicted pair, a > 0
+//! motion        [2, B, 3, H, W]  the residual translation field per source, ramp applied;
+//!                                added to the transformed points of that source's warp
 //! ```
+//! The composition is `src/train/loss.rs`'s module doc. Details it fixes: the identity errors
+//! (auto-mask) are of the un-warped sources without the brightness transform; with depth
+//! consistency the scale's photometric term is `sum(r counted) / max(sum(counted), 1)` pooled
+//! over the batch; the motion regularisers see both sources' fields stacked `[2B, 3, H, W]`
+//! (source -1 first) in one mean, normalised by the background translation `T_f[0..3, 3]` of
+//! the given transform, with cropped (not wrapped) smoothness.
+//!
 //! Outputs (scalars): `photometric`, `smoothness`, `total`, and, when switched on,
 //! `brightness`, `variance`, `motion_sparsity`, `motion_smoothness`. An input the params do
 //! not use is an error, as is a missing one they need.
@@ -50,15 +66,21 @@ use crate::train::step::{BrightnessPair, ScaleOutputs, SourceOutputs, StepFrames
 /// The rows whose loss the golden cases pin: every switch of Tables 2 and 3 at least once.
 pub const CASE_ROWS: [&str; 9] = ["S0", "S1", "S2", "R4", "L5", "M2", "M3", "D1", "C4"];
 
+/// The std of the cases' tie noise: about a tenth of a typical photometric error, so that
+/// adding it at another scale, to the other source or not at all changes the loss.
+const CASE_TIE_NOISE_STD: f64 = 0.05;
+
 /// The most scales a case may give (inputs `disparity_0` .. `disparity_3`).
 const MAX_SCALES: usize = 4;
 const DISPARITY: [&str; MAX_SCALES] = ["disparity_0", "disparity_1", "disparity_2", "disparity_3"];
 
-/// The tolerance of every case: a mean over thousands of pixels after a warp, so a
-/// reduction order or an `exp` that differs in the last bit moves it by about 1e-6 relative
-/// (flex against ndarray: see the test of this family); a pixel on the edge of a discrete
-/// choice (min, auto-mask, depth-consistency mask) would move it by more.
-pub const ROW_LOSS_TOLERANCE: Tolerance = Tolerance { abs: 1e-6, rel: 1e-4 };
+/// The tolerance of every case: relative, since the terms span seven orders of magnitude
+/// (the brightness penalty about 1e-7, the photometric term about 0.4) and an absolute part
+/// would leave the small ones unchecked. A mean over thousands of warped pixels moves by
+/// about 1e-6 relative with the reduction order (an independent float32 numpy implementation:
+/// 3.9e-7); a pixel on the edge of a discrete choice (a minimum, the auto-mask, the
+/// depth-consistency mask) would move it by more, which random inputs make unlikely.
+pub const ROW_LOSS_TOLERANCE: Tolerance = Tolerance { abs: 1e-12, rel: 1e-4 };
 
 /// The registration of `row_loss`.
 pub fn function() -> FunctionSpec {
@@ -231,7 +253,7 @@ fn camera(args: &CaseArgs<'_>, b: usize) -> Result<(Tensor<3>, Tensor<3>)> {
     for (i, m) in k.data.chunks(16).enumerate() {
         let zero = [1, 3, 4, 7, 8, 9, 11, 12, 13, 14];
         let pinhole = zero.iter().all(|&j| m[j] == 0.0) && m[10] == 1.0 && m[15] == 1.0;
-        if !pinhole || !(m[0] > 0.0 && m[5] > 0.0) || !m.iter().all(|v| v.is_finite()) {
+        if !(pinhole && m[0] > 0.0 && m[5] > 0.0 && m.iter().all(|v| v.is_finite())) {
             return Err(args.error(format!(
                 "field `inputs.k`: expected batch element {i} to be a pinhole matrix \
                  [[fx, 0, cx, 0], [0, fy, cy, 0], [0, 0, 1, 0], [0, 0, 0, 1]] with fx, fy > 0, \
@@ -326,13 +348,13 @@ fn run_row_loss(args: &CaseArgs<'_>) -> Result<Outputs> {
     let frames = StepFrames { color: color.clone(), color_aug: color };
     let map = |name: &str, i: usize| part::<4>(args, name, i, [b, 1, h, w]);
     let mut outputs_scales = Vec::with_capacity(scales);
-    for s in 0..scales {
+    for (s, disparity) in DISPARITY.iter().enumerate().take(scales) {
         let source = |j: usize| -> Result<Option<Tensor<4>>> {
             Ok(if source_depth { Some(map("source_depth", s * 2 + j)?) } else { None })
         };
         outputs_scales.push(ScaleOutputs {
             depth: [source(0)?, Some(map("depth", s)?), source(1)?],
-            disparity: args.tensor::<4>(DISPARITY[s])?,
+            disparity: args.tensor::<4>(disparity)?,
             sigma: if sigma { Some(map("sigma", s)?) } else { None },
         });
     }
@@ -554,16 +576,20 @@ fn row_case(row: &str) -> CaseSpec {
             scale.sigma = Some(tensor(uniform_vec(rng, n, 0.01, 0.99), [b, 1, h, w]));
         }
     }
+    // Noise of std CASE_TIE_NOISE_STD, not training's 1e-5: at 1e-5 it decides only exact
+    // ties, which random images do not have, so the case would not pin how it is added.
     let tie_noise = match plan.auto_mask {
-        AutoMasking::On { tie_noise_std } => (0..plan.scales)
-            .map(|_| tensor(normal_vec(rng, 2 * n, tie_noise_std), [b, 2, h, w]))
+        AutoMasking::On { .. } => (0..plan.scales)
+            .map(|_| tensor(normal_vec(rng, 2 * n, CASE_TIE_NOISE_STD), [b, 2, h, w]))
             .collect(),
         AutoMasking::Off => Vec::new(),
     };
     let mut brightness = [None, None];
     if let BrightnessTerm::Affine { .. } = plan.brightness {
-        let a = uniform_vec(rng, 2 * b, 0.9, 1.1);
-        let offset = uniform_vec(rng, 2 * b, -0.05, 0.05);
+        // Wider than the pose net's first steps give (a = exp(0.01 x), b = 0.01 tanh x), so
+        // that the penalty on the predicted pair differs clearly from one on the applied pair.
+        let a = uniform_vec(rng, 2 * b, 0.5, 1.5);
+        let offset = uniform_vec(rng, 2 * b, -0.3, 0.3);
         for (j, pair) in brightness.iter_mut().enumerate() {
             let part = |v: &[f32]| {
                 Tensor::<2>::from_data(
