@@ -86,18 +86,25 @@ impl LossInputs {
         let target = &frames.color[1];
         let [b, _, h, w] = target.dims();
         let device = target.device();
-        let (k, inv_k) = kitti_intrinsics(w, h);
-        let batched = |m: [f32; 16]| {
-            Tensor::<3>::from_data(TensorData::new(m.to_vec(), [1, 4, 4]), &device).repeat_dim(0, b)
-        };
+        let (k, inv_k) = kitti_camera(b, w, h, &device);
         let tie_noise = match plan.auto_mask {
             AutoMasking::On { tie_noise_std } => (0..plan.scales)
                 .map(|s| tie_noise(seed, step, s, [b, 2, h, w], tie_noise_std, &device))
                 .collect(),
             AutoMasking::Off => Vec::new(),
         };
-        LossInputs { k: batched(k), inv_k: batched(inv_k), tie_noise }
+        LossInputs { k, inv_k, tie_noise }
     }
+}
+
+/// monodepth2's KITTI `K` and `K^-1` at `w` x `h` ([`kitti_intrinsics`]), repeated for a
+/// batch of `b`: `[b, 4, 4]` each.
+pub fn kitti_camera(b: usize, w: usize, h: usize, device: &Device) -> (Tensor<3>, Tensor<3>) {
+    let (k, inv_k) = kitti_intrinsics(w, h);
+    let batched = |m: [f32; 16]| {
+        Tensor::<3>::from_data(TensorData::new(m.to_vec(), [1, 4, 4]), device).repeat_dim(0, b)
+    };
+    (batched(k), batched(inv_k))
 }
 
 /// The terms of a step's loss, each a one-element tensor; their sum is the loss. The loss

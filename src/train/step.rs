@@ -57,6 +57,24 @@ pub struct BrightnessPair {
     pub applied: (Tensor<4>, Tensor<4>),
 }
 
+impl BrightnessPair {
+    /// The pair of the source before the target (`preceding`: frame -1) or after it, from
+    /// the pose net's prediction in temporal order: for frame -1 the inverse of
+    /// `I' = a I + b` is applied ([`invert_brightness`]), for +1 the prediction itself.
+    pub fn for_source(predicted: Brightness, preceding: bool) -> BrightnessPair {
+        let b = predicted.a.dims()[0];
+        let (a, offset) = if preceding {
+            invert_brightness(predicted.a.clone(), predicted.b.clone())
+        } else {
+            (predicted.a.clone(), predicted.b.clone())
+        };
+        BrightnessPair {
+            predicted,
+            applied: (a.reshape([b, 1, 1, 1]), offset.reshape([b, 1, 1, 1])),
+        }
+    }
+}
+
 /// One source frame's predictions relative to the target.
 #[derive(Debug, Clone)]
 pub struct SourceOutputs {
@@ -217,18 +235,8 @@ fn source_outputs(
             out.translation.reshape([b, 1, 3]),
             invert,
         );
-        let brightness = out.brightness.map(|predicted| {
-            // The pair is predicted in temporal order; for the -1 frame invert I' = a I + b.
-            let (a, offset) = if invert {
-                invert_brightness(predicted.a.clone(), predicted.b.clone())
-            } else {
-                (predicted.a.clone(), predicted.b.clone())
-            };
-            BrightnessPair {
-                predicted,
-                applied: (a.reshape([b, 1, 1, 1]), offset.reshape([b, 1, 1, 1])),
-            }
-        });
+        let brightness =
+            out.brightness.map(|predicted| BrightnessPair::for_source(predicted, invert));
         sources.push(SourceOutputs { transform, brightness });
     }
     Ok(sources.try_into().expect("two sources"))

@@ -50,12 +50,11 @@ use crate::determinism::{SeedRng, standard_normal, uniform_vec};
 use crate::error::Result;
 use crate::host::HostTensor;
 use crate::nn::pose::Brightness;
-use crate::ops::geometry::{CornerAlignment, kitti_intrinsics};
-use crate::ops::illumination::invert_brightness;
+use crate::ops::geometry::CornerAlignment;
 use crate::ops::photometric::{DEFAULT_ALPHA, WEIGHT_EPSILON, WEIGHTED_SSIM_C2};
 use crate::train::config::{MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, MotionConfig};
 use crate::train::config::{OCCLUDED_PENALTY, UncertaintyConfig};
-use crate::train::loss::{LossInputs, loss};
+use crate::train::loss::{LossInputs, kitti_camera, loss};
 use crate::train::plan::{
     AutoMasking, BrightnessTerm, DepthRepresentation, LossPlan, MotionTerm, OcclusionHandling,
     PhotometricTerm, Regularisers, UncertaintyTerm,
@@ -245,7 +244,7 @@ fn part<const D: usize>(
     Ok(Tensor::from_data(TensorData::new(data, shape), args.device()))
 }
 
-/// `K` and the analytic `K^-1` (in f64, cast once, as [`kitti_intrinsics`]) of each batch
+/// `K` and the analytic `K^-1` (in f64, cast once, as [`crate::ops::geometry::kitti_intrinsics`]) of each batch
 /// element, checked to be a pinhole matrix with positive focal lengths.
 fn camera(args: &CaseArgs<'_>, b: usize) -> Result<(Tensor<3>, Tensor<3>)> {
     let k = args.host("k")?;
@@ -363,15 +362,7 @@ fn run_row_loss(args: &CaseArgs<'_>) -> Result<Outputs> {
         let brightness = if brightness {
             let a = part::<2>(args, "brightness_a", j, [b, 1])?;
             let offset = part::<2>(args, "brightness_b", j, [b, 1])?;
-            let (applied_a, applied_b) = if j == 0 {
-                invert_brightness(a.clone(), offset.clone())
-            } else {
-                (a.clone(), offset.clone())
-            };
-            Some(BrightnessPair {
-                predicted: Brightness { a, b: offset },
-                applied: (applied_a.reshape([b, 1, 1, 1]), applied_b.reshape([b, 1, 1, 1])),
-            })
+            Some(BrightnessPair::for_source(Brightness { a, b: offset }, j == 0))
         } else {
             None
         };
@@ -597,13 +588,8 @@ fn row_case(row: &str) -> CaseSpec {
                     &device,
                 )
             };
-            // Only the predicted pair is part of the case (the applied one is derived).
             let predicted = Brightness { a: part(&a), b: part(&offset) };
-            let applied = (
-                predicted.a.clone().reshape([b, 1, 1, 1]),
-                predicted.b.clone().reshape([b, 1, 1, 1]),
-            );
-            *pair = Some(BrightnessPair { predicted, applied });
+            *pair = Some(BrightnessPair::for_source(predicted, j == 0));
         }
     }
     let motion = match plan.motion {
@@ -620,11 +606,8 @@ fn row_case(row: &str) -> CaseSpec {
         ],
         motion,
     };
-    let (k, inv_k) = kitti_intrinsics(w, h);
-    let batched = |m: [f32; 16]| {
-        Tensor::<3>::from_data(TensorData::new(m.to_vec(), [1, 4, 4]), &device).repeat_dim(0, b)
-    };
-    let inputs = LossInputs { k: batched(k), inv_k: batched(inv_k), tie_noise };
+    let (k, inv_k) = kitti_camera(b, w, h, &device);
+    let inputs = LossInputs { k, inv_k, tie_noise };
     case_of(&name, &plan, &outputs, &frames, &inputs)
 }
 
