@@ -59,6 +59,7 @@ fn main() -> Result<()> {
         stop_after: None,
         progress: true,
         checkpoints: Checkpoints::Periodic,
+        curve: monodepth_repro::train::LearningCurve::Off,
     };
     let start = prepare(&config, &options)?;
     match run_row_in(&config, &options, &dir, &start)? {

@@ -1,6 +1,8 @@
 //! Truth diagnostics on hand-made cases whose answers are counted by hand.
 
-use monodepth_repro::diagnostics::{depth_edges, mask_agreement, region_errors};
+use monodepth_repro::diagnostics::{
+    DepthBounds, depth_edges, mask_agreement, region_errors, saturation,
+};
 
 #[test]
 fn mask_agreement_counts_the_four_cases_and_scores_them() {
@@ -49,4 +51,42 @@ fn depth_edges_mark_both_sides_of_a_discontinuity() {
     assert_eq!(edges, vec![false, true, true, false, false, true, true, false]);
     // A lower threshold also marks the 5% step.
     assert!(depth_edges(&depth, 2, 4, 1.04)[3]);
+}
+
+#[test]
+fn saturation_counts_the_pixels_within_the_tolerance_of_either_bound() {
+    let bounds = DepthBounds { floor: Some(0.1), ceiling: Some(100.0) };
+    // 0.1 and 0.104 lie within 5% of the floor (<= 0.105), 0.106 does not; 96 lies within
+    // 5% of the ceiling (>= 95.24), 95 does not.
+    let depth = [0.1, 0.104, 0.106, 1.0, 95.0, 96.0];
+    let s = saturation(&depth, bounds, 0.05);
+    assert_eq!(s.pixels, 6);
+    assert_eq!(s.bound_share, 3.0 / 6.0);
+    // The lower median of six sorted values is the third: 0.106.
+    assert_eq!(s.median_depth, 0.106);
+    assert_eq!(s.median_over_floor, Some(0.106 / 0.1));
+    // Plain disparity has only a floor: 96 is no longer at a bound.
+    let floor_only = saturation(&depth, DepthBounds { floor: Some(0.1), ceiling: None }, 0.05);
+    assert_eq!(floor_only.bound_share, 2.0 / 6.0);
+    // Unbounded softplus: nothing saturates, and there is no floor to compare the median with.
+    let free = saturation(&depth, DepthBounds { floor: None, ceiling: None }, 0.05);
+    assert_eq!((free.bound_share, free.median_over_floor), (0.0, None));
+}
+
+#[test]
+#[should_panic(expected = "finite positive depths")]
+fn saturation_refuses_a_depth_that_is_not_positive() {
+    saturation(&[1.0, 0.0], DepthBounds { floor: Some(1.0), ceiling: None }, 0.05);
+}
+
+#[test]
+fn the_layout_prior_averages_each_pixel_over_the_maps_that_have_it() {
+    use monodepth_repro::train::reference::PixelMean;
+    let mut mean = PixelMean::default();
+    assert_eq!(mean.finish(), None, "no map, no prior");
+    mean.add(&[2.0, 0.0, 0.0]);
+    mean.add(&[4.0, 6.0, 0.0]);
+    // Pixel 0: (2 + 4) / 2; pixel 1: only the second map has it; pixel 2: none has it, so it
+    // gets the mean of all valid values, (2 + 4 + 6) / 3.
+    assert_eq!(mean.finish(), Some(vec![3.0, 6.0, 4.0]));
 }

@@ -9,9 +9,12 @@
 //! |---|---|
 //! | [`agreement`] | precision, recall and IoU of a predicted mask against a true one |
 //! | [`regions`] | depth errors inside and outside a region; depth edges as a region |
+//! | [`saturation`] | the share of predicted depth at a representation's bounds, its median |
 
 pub mod agreement;
 pub mod regions;
+pub mod saturation;
 
 pub use agreement::{MaskAgreement, mask_agreement};
 pub use regions::{RegionErrors, depth_edges, region_errors};
+pub use saturation::{BOUND_TOLERANCE, DepthBounds, Saturation, saturation};

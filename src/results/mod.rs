@@ -8,7 +8,9 @@
 //! | [`records`] | `results/<group>/<row>/`: the committed small files of each run |
 //! | [`report`] | result tables and figures in REPRODUCING.md and `docs/` |
 //! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
+//! | [`truth`] | depth against the representation's bounds; learning curves |
 
 pub mod comparisons;
 pub mod records;
 pub mod report;
+pub mod truth;

@@ -92,7 +92,8 @@ fn sync(run: &Path, record: &Path) -> Result<RecordChange> {
 }
 
 /// Records every ended run of `runs/<group>/` (rows and, under `warmup/`, the pose
-/// warm-ups) into `results/<group>/`, in folder-name order.
+/// warm-ups), and every run still training that records a learning curve, into
+/// `results/<group>/`, in folder-name order.
 ///
 /// # Errors
 /// Unreadable run files or an unwritable record.
@@ -110,7 +111,8 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
     }
     for (dir, parent, warmup) in folders {
         let run = RunDir::new(&dir);
-        if !run.ended() || !run.config().is_file() {
+        // A run still training is recorded for its learning curve (it has no outcome yet).
+        if !(run.ended() || run.curve().is_file()) || !run.config().is_file() {
             continue;
         }
         let record = parent.join(dir.file_name().expect("a folder"));

@@ -14,7 +14,8 @@ use crate::data::io::write_atomic;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::results::records::{RecordChange, record_runs, sorted_subdirs};
-use crate::train::config::{TrainProfile, group_name};
+use crate::results::truth;
+use crate::train::config::{TrainProfile, TrainingSignal, group_name, signal_suffix};
 use crate::train::evaluate::RunMetrics;
 use crate::train::rows::all_rows;
 use crate::train::run::{Divergence, RunChecksums, Timing};
@@ -147,9 +148,12 @@ pub fn collect_warmups(results: &Path, profile: &str) -> Result<Vec<WarmupResult
 }
 
 /// The markdown section (between [`begin_marker`] and [`end_marker`]).
+/// `truth` is the markdown of [`crate::results::truth`] (saturation, learning curves),
+/// placed after the warm-ups; empty for none.
 pub fn render(
     results: &[RowResult],
     warmups: &[WarmupResult],
+    truth: &str,
     group: &str,
     figures: &[Figure],
 ) -> String {
@@ -237,6 +241,11 @@ pub fn render(
                 &w.checksums.weights[..12]
             ));
         }
+    }
+    if !truth.is_empty() {
+        out.push('\n');
+        out.push_str(truth.trim_end());
+        out.push('\n');
     }
     for figure in figures {
         out.push_str(&format!("\n![{}]({})\n", figure.alt, figure.path));
@@ -328,17 +337,35 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         format!("loss_curves_{group}_table2"),
         format!("loss_curves_{group}_table3"),
         format!("ablations_{group}"),
+        format!("learning_curves_{group}"),
     ];
     for name in &names {
         check_plot_path(&figure_path(name), args.force)?;
     }
     // Two reports into one results folder at once would interleave their records.
     let _lock = crate::data::io::lock_or_refuse(&args.results, "recording runs into")?;
-    let records = match &runs {
-        Some(runs) => record_runs(runs, &args.results, &group)?,
-        None => Vec::new(),
-    };
+    let mut records = Vec::new();
+    if let Some(runs) = &runs {
+        // The group, and the oracle reference runs beside it.
+        for signal in [
+            TrainingSignal::SelfSupervised,
+            TrainingSignal::ExactPoses,
+            TrainingSignal::SupervisedDepth,
+        ] {
+            let group = format!("{group}{}", signal_suffix(signal));
+            records.extend(record_runs(runs, &args.results, &group)?);
+        }
+    }
     let results = collect(&args.results, &group)?;
+    let diagnostics = truth::collect_diagnostics(&args.results, &group, &results)?;
+    let curves = truth::collect_curves(&args.results, &group, &results)?;
+    let oracles = truth::collect_oracles(&args.results, &group)?;
+    let abs_rel_curves: Vec<crate::plots::loss_curves::Curve> = curves
+        .iter()
+        .map(|(row, points)| {
+            (row.clone(), points.iter().map(|p| (p.step, p.abs_rel as f64)).collect())
+        })
+        .collect();
     let drawn = [
         (
             crate::plots::scale_ratios::figure(
@@ -372,6 +399,15 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
             )?,
             "The paper's ablations: change of abs_rel, paper vs ours",
         ),
+        (
+            crate::plots::loss_curves::figure(
+                &abs_rel_curves,
+                &format!(
+                    "Learning curves, runs `{group}`: validation abs_rel (y) per training step (x), each panel on its own y scale"
+                ),
+            )?,
+            "Learning curves: validation abs_rel per training step",
+        ),
     ];
     let mut figures = Vec::new();
     for (name, (png, alt)) in names.iter().zip(drawn) {
@@ -382,7 +418,16 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         }
     }
     let warmups = collect_warmups(&args.results, args.profile.name())?;
-    let section = render(&results, &warmups, &group, &figures);
+    let truth = [
+        truth::render_references(&results, &diagnostics, &oracles),
+        truth::render_saturation(&diagnostics),
+        truth::render_curves(&curves),
+    ]
+    .into_iter()
+    .filter(|part| !part.is_empty())
+    .collect::<Vec<_>>()
+    .join("\n");
+    let section = render(&results, &warmups, truth.trim(), &group, &figures);
     write_atomic(&args.out, splice(&text, &group, &section).as_bytes())?;
     Ok(ReportOutcome { out: args.out.clone(), records, figures })
 }

@@ -113,6 +113,40 @@ pub struct UncertaintyConfig {
     pub offset: f64,
 }
 
+/// What a run learns from: the paper's self-supervision, or an oracle that replaces part of
+/// it with the synthetic data's exact truth (the reference points of issue 17,
+/// [`crate::train::supervision`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainingSignal {
+    /// The row's photometric loss with the networks' predictions (every paper row).
+    #[default]
+    SelfSupervised,
+    /// The row's photometric loss with the exact camera motion (in metres) in place of the
+    /// pose net's: the exact-pose oracle.
+    ExactPoses,
+    /// The depth network alone, trained on the true depth (mean absolute log error): the
+    /// supervised oracle.
+    SupervisedDepth,
+}
+
+impl TrainingSignal {
+    /// The name used in folder names and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrainingSignal::SelfSupervised => "self-supervised",
+            TrainingSignal::ExactPoses => "exact-poses",
+            TrainingSignal::SupervisedDepth => "supervised",
+        }
+    }
+
+    /// Whether this is the paper's signal (`config.json` then leaves it out, as before the
+    /// oracles existed).
+    pub fn is_self_supervised(&self) -> bool {
+        *self == TrainingSignal::SelfSupervised
+    }
+}
+
 /// Where the pose net's weights start.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
@@ -168,6 +202,8 @@ pub struct TrainConfig {
     pub optimizer: OptimizerConfig,
     /// The loss, one typed value per paper axis; it also decides the networks' heads.
     pub plan: LossPlan,
+    /// What the run learns from (self-supervision for every paper row).
+    pub signal: TrainingSignal,
 }
 
 /// The folder of a group of runs under `runs/` and `results/`: the profile's name, with
@@ -184,6 +220,14 @@ pub fn group_name(profile: TrainProfile, steps: Option<u64>, seed: u64) -> Strin
         name += &format!("-seed{seed}");
     }
     name
+}
+
+/// `-<name>` of an oracle signal, nothing for self-supervision: the suffix of its group.
+pub fn signal_suffix(signal: TrainingSignal) -> String {
+    match signal {
+        TrainingSignal::SelfSupervised => String::new(),
+        other => format!("-{}", other.name()),
+    }
 }
 
 impl TrainConfig {
@@ -265,6 +309,7 @@ impl TrainConfig {
                 lr_drop_factor: 0.1,
             },
             plan: LossPlan::resolve(&s, motion_window(profile, steps)),
+            signal: TrainingSignal::SelfSupervised,
         })
     }
 
@@ -289,10 +334,18 @@ impl TrainConfig {
         self
     }
 
-    /// The folder under `runs/` (and `results/`) of this run: see [`group_name`].
+    /// The same row trained from `signal` (an oracle reference point, or the paper's).
+    pub fn with_signal(mut self, signal: TrainingSignal) -> TrainConfig {
+        self.signal = signal;
+        self
+    }
+
+    /// The folder under `runs/` (and `results/`) of this run: see [`group_name`], with
+    /// `-exact-poses` or `-supervised` for an oracle.
     pub fn run_group(&self) -> String {
         let standard = TrainConfig::resolve_steps(self.profile);
         group_name(self.profile, Some(self.steps).filter(|&s| s != standard), self.seed)
+            + &signal_suffix(self.signal)
     }
 
     /// The number of steps of `profile` (smoke 2, mini [`MINI_STEPS`], full 20 epochs).

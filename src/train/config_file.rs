@@ -11,7 +11,7 @@ use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
 use crate::ops::geometry::CornerAlignment;
 use crate::train::config::{
     DataConfig, MotionConfig, OCCLUDED_PENALTY, OptimizerConfig, PoseInit, TrainConfig,
-    TrainProfile, UncertaintyConfig, encoder_kind,
+    TrainProfile, TrainingSignal, UncertaintyConfig, encoder_kind,
 };
 use crate::train::plan::{
     AutoMasking, BrightnessTerm, DEFAULT_DEPTH_RANGE, DepthRange, DepthRepresentation, LossPlan,
@@ -79,6 +79,8 @@ pub struct ConfigFile {
     pose_init: PoseInit,
     optimizer: OptimizerConfig,
     loss: LossConfig,
+    #[serde(default, skip_serializing_if = "TrainingSignal::is_self_supervised")]
+    signal: TrainingSignal,
 }
 
 /// The experiment row's encoder name of a network variant (the inverse of [`encoder_kind`]).
@@ -172,6 +174,7 @@ impl From<TrainConfig> for ConfigFile {
             efficientnet_bn_momentum: c.efficientnet_bn_momentum,
             pose_init: c.pose_init,
             optimizer: c.optimizer,
+            signal: c.signal,
         }
     }
 }
@@ -294,6 +297,7 @@ impl TryFrom<ConfigFile> for TrainConfig {
             pose_init: f.pose_init,
             optimizer: f.optimizer,
             plan,
+            signal: f.signal,
         })
     }
 }

@@ -15,8 +15,11 @@
 //! | [`checkpoint`] | model, Adam state and run state; resume |
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
 //! | [`run_dir`] | a run folder's file names and its state (empty, unfinished, finished, diverged, stale) |
+//! | [`supervision`] | what a run learns from: self-supervision or an oracle (exact poses, true depth) |
 //! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
+//! | [`reference`] | reference points without training: the layout prior |
 //! | [`prerequisites`] | what a run starts from (the warm-up), trained before it; `run_row` |
+//! | [`curve`] | the learning curve: validation-split evaluations while a run trains |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
 //! | [`fingerprint`] | the CPU features that pinned checksums depend on |
 //! | [`reproduce`] | the `reproduce` command: rows in turn, or the campaign as jobs |
@@ -31,6 +34,7 @@
 pub mod checkpoint;
 pub mod config;
 pub mod config_file;
+pub mod curve;
 pub mod data;
 pub mod evaluate;
 pub mod fingerprint;
@@ -39,13 +43,15 @@ pub mod model;
 pub mod oracle;
 pub mod plan;
 pub mod prerequisites;
+pub mod reference;
 pub mod reproduce;
 pub mod rows;
 pub mod run;
 pub mod run_dir;
 pub mod step;
+pub mod supervision;
 pub mod warmup;
 
 pub use config::{TrainConfig, TrainProfile};
 pub use prerequisites::run_row;
-pub use run::{RunChecksums, RunOptions, RunStatus};
+pub use run::{LearningCurve, RunChecksums, RunOptions, RunStatus};

@@ -3,6 +3,7 @@
 //! ([`crate::train::step::forward`]) and the loss ([`crate::train::loss::loss`]) read. Nothing
 //! after resolution reads the row's raw switches.
 
+use crate::diagnostics::DepthBounds;
 use crate::experiment::{ExperimentRow, Occlusion, Representation};
 use crate::nn::{BrightnessHead, DepthHead, UncertaintyChannel};
 use crate::ops::depth_repr::{DEFAULT_MAX_DEPTH, DEFAULT_MIN_DEPTH};
@@ -55,6 +56,27 @@ impl DepthRepresentation {
             DepthRepresentation::Disparity { .. } => Representation::Disparity,
             DepthRepresentation::ScaledDisparity { .. } => Representation::ScaledDisparity,
             DepthRepresentation::Softplus { .. } => Representation::Softplus,
+        }
+    }
+
+    /// The depths this representation can output: plain disparity `1 / sigmoid` is at least
+    /// 1 (its clamp, when set, narrows that), scaled disparity lies in its range, softplus is
+    /// unbounded unless clamped.
+    pub fn bounds(&self) -> DepthBounds {
+        let range =
+            |r: &DepthRange| DepthBounds { floor: Some(r.min as f32), ceiling: Some(r.max as f32) };
+        match self {
+            DepthRepresentation::Disparity { clamp: None } => {
+                DepthBounds { floor: Some(1.0), ceiling: None }
+            }
+            DepthRepresentation::Disparity { clamp: Some(r) } => {
+                DepthBounds { floor: Some((r.min as f32).max(1.0)), ceiling: Some(r.max as f32) }
+            }
+            DepthRepresentation::ScaledDisparity { range: r } => range(r),
+            DepthRepresentation::Softplus { clamp: Some(r) } => range(r),
+            DepthRepresentation::Softplus { clamp: None } => {
+                DepthBounds { floor: None, ceiling: None }
+            }
         }
     }
 

@@ -17,7 +17,9 @@ use std::path::{Path, PathBuf};
 use crate::data::io::build_once;
 use crate::error::{Error, Result};
 use crate::train::config::TrainConfig;
-use crate::train::run::{Checkpoints, RunOptions, RunStatus, check_run_dir, run_dir, run_row_in};
+use crate::train::run::{
+    Checkpoints, LearningCurve, RunOptions, RunStatus, check_run_dir, run_dir, run_row_in,
+};
 use crate::train::run_dir::RunDir;
 use crate::train::warmup::{FinishedWarmup, StartingPoint, warmup_config, warmup_dir};
 
@@ -131,6 +133,7 @@ fn train_warmup(
         force: false,
         stop_after: None,
         checkpoints: Checkpoints::Periodic,
+        curve: LearningCurve::Off,
         ..options.clone()
     };
     match run_row_in(warmup, &warmup_options, dir, &StartingPoint::Seeded)? {

@@ -5,10 +5,12 @@ use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
-use crate::train::config::{DEFAULT_RUN_SEED, TrainConfig, TrainProfile};
+use crate::train::config::{DEFAULT_RUN_SEED, TrainConfig, TrainProfile, TrainingSignal};
 use crate::train::prerequisites::run_row;
 use crate::train::rows::{find_rows, table_rows};
-use crate::train::run::{Checkpoints, RunOptions, RunStatus, run_dir, stored_config_is};
+use crate::train::run::{
+    Checkpoints, LearningCurve, RunOptions, RunStatus, run_dir, stored_config_is,
+};
 use crate::train::run_dir::RunDir;
 
 /// The options of `reproduce`, as the command line gives them.
@@ -40,6 +42,12 @@ pub struct ReproduceOptions {
     pub plan: bool,
     /// With `--plan`: this many run seeds, from `--seed` upward (`--seed`, `--seed` + 1, ...).
     pub seeds: u64,
+    /// Evaluate on the validation split at step 0 and every this many steps, into the run's
+    /// `curve.csv` (the learning curve; training is unchanged by it).
+    pub curve_every: Option<u64>,
+    /// Train the rows from this signal: the paper's self-supervision, or an oracle reference
+    /// point (runs go to runs/<group>-exact-poses/ or runs/<group>-supervised/).
+    pub signal: TrainingSignal,
 }
 
 /// Resolves the rows a `reproduce` invocation names.
@@ -92,11 +100,16 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
         stop_after: None,
         progress: true,
         checkpoints: Checkpoints::Periodic,
+        curve: match args.curve_every {
+            Some(every) => LearningCurve::Every(every),
+            None => LearningCurve::Off,
+        },
     };
     let mut diverged = Vec::new();
     let mut stale = Vec::new();
     for (i, row) in rows.iter().enumerate() {
-        let mut config = TrainConfig::resolve(row, args.profile, args.seed)?;
+        let mut config =
+            TrainConfig::resolve(row, args.profile, args.seed)?.with_signal(args.signal);
         if let Some(steps) = args.steps {
             config = config.with_steps(steps);
         }
@@ -258,6 +271,12 @@ fn job_command(args: &ReproduceOptions, row: &str, seed: u64, flag: &str) -> Str
     }
     if let Some(steps) = args.steps {
         command += &format!(" --steps {steps}");
+    }
+    if let Some(every) = args.curve_every {
+        command += &format!(" --curve-every {every}");
+    }
+    if !args.signal.is_self_supervised() {
+        command += &format!(" --reference {}", args.signal.name());
     }
     if let Some(data) = &args.data {
         command += &format!(" --data {}", shell_word(&data.display().to_string()));

@@ -10,6 +10,8 @@
 //! | `checksums.json` | [`RunChecksums`]: weights, test predictions, metrics file, CPU | - |
 //! | `depth_<i>.png` | colour-mapped test predictions | - |
 //! | `timing.json` | wall time per phase (varies run to run; not checksummed) | - |
+//! | `diagnostics.json` | [`RunDiagnostics`]: the predictions against the representation's bounds | - |
+//! | `curve.csv` | the learning curve, with [`LearningCurve::Every`] ([`crate::train::curve`]) | - |
 //! | `checkpoint/` | the last checkpoint (the final one holds the trained weights) | - |
 
 use std::io::IsTerminal;
@@ -26,15 +28,21 @@ use crate::data::io::write_atomic;
 use crate::data::layout::split_path;
 use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions, epoch_batches};
 use crate::determinism::checksum_bytes;
+use crate::diagnostics::{DepthBounds, Saturation};
 use crate::error::{Error, Result};
+use crate::ops::metrics::DepthErrors;
 use crate::train::checkpoint::{self, LossRow, RunState};
 use crate::train::config::TrainConfig;
+use crate::train::curve::{
+    CurvePoint, curve_csv, curve_point, parse_curve_csv, predictions_saturation, validation_set,
+};
 use crate::train::data::prepare_data;
 use crate::train::evaluate::{RunMetrics, depth_png, predict, run_metrics, test_set};
 use crate::train::fingerprint::cpu_fingerprint;
-use crate::train::loss::{LossTerms, step_loss};
+use crate::train::reference::layout_prior_errors;
 use crate::train::run_dir::RunDir;
 use crate::train::step::StepFrames;
+use crate::train::supervision::{NamedTerm, Supervision, total};
 use crate::train::warmup::{StartingPoint, initial_model};
 
 pub use crate::train::run_dir::RunChecksums;
@@ -56,6 +64,18 @@ pub struct RunOptions {
     pub progress: bool,
     /// Whether checkpoints are written.
     pub checkpoints: Checkpoints,
+    /// Whether the run evaluates itself on the validation split as it trains.
+    pub curve: LearningCurve,
+}
+
+/// Whether a run records its learning curve ([`crate::train::curve`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LearningCurve {
+    /// No evaluation before the end.
+    Off,
+    /// An evaluation on the validation split at step 0 and after every this many steps
+    /// (and at the end), appended to `curve.csv`.
+    Every(u64),
 }
 
 /// Whether a run writes checkpoints.
@@ -91,6 +111,77 @@ pub struct Divergence {
     pub term: String,
     /// Its value as text (`NaN`, `inf`).
     pub value: String,
+}
+
+/// The content of `diagnostics.json` ([`RunDir::diagnostics`]): what the test predictions
+/// say about the run beyond the metrics (issue 17). Not checksummed: it is a function of the
+/// predictions, whose checksum is in `checksums.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunDiagnostics {
+    /// The row id.
+    pub row: String,
+    /// The depths the row's representation can output.
+    pub bounds: DepthBounds,
+    /// Where the test predictions lie against those bounds.
+    pub saturation: Saturation,
+    /// The layout prior's metrics on the same test images: the per-pixel mean of the
+    /// training ground truth, median-scaled per image ([`crate::train::reference`]).
+    pub layout_prior: DepthErrors,
+}
+
+/// The learning curve of a run being trained: the validation split and the points so far.
+struct Curve {
+    every: Option<u64>,
+    validation: Option<KittiDataset>,
+    points: Vec<CurvePoint>,
+    path: PathBuf,
+}
+
+impl Curve {
+    /// Opens the validation split when the run records a curve; a resumed run keeps the
+    /// points up to its checkpoint (later ones are recomputed, with the same values).
+    fn start(
+        config: &TrainConfig,
+        options: &RunOptions,
+        root: &Path,
+        run: &RunDir,
+        next_step: u64,
+    ) -> Result<Curve> {
+        let path = run.curve();
+        let LearningCurve::Every(every) = options.curve else {
+            return Ok(Curve { every: None, validation: None, points: Vec::new(), path });
+        };
+        let validation = validation_set(root, config)?;
+        let points = if next_step > 0 && path.is_file() {
+            let text = String::from_utf8_lossy(&crate::data::io::read(&path)?).into_owned();
+            let mut points = parse_curve_csv(&path, &text)?;
+            points.retain(|p| p.step <= next_step);
+            points
+        } else {
+            Vec::new()
+        };
+        Ok(Curve { every: Some(every.max(1)), validation: Some(validation), points, path })
+    }
+
+    /// Evaluates after `done` steps when a point is due there and not yet recorded.
+    fn evaluate_due(
+        &mut self,
+        model: &crate::train::model::Model,
+        config: &TrainConfig,
+        done: u64,
+    ) -> Result<()> {
+        let (Some(every), Some(validation)) = (self.every, &self.validation) else {
+            return Ok(());
+        };
+        let due = done % every == 0 || done == config.steps;
+        if !due || self.points.iter().any(|p| p.step == done) {
+            return Ok(());
+        }
+        let point = curve_point(&model.valid(), config, validation, done, &default_device())?;
+        self.points.push(point);
+        write_atomic(&self.path, curve_csv(&self.points).as_bytes())
+    }
 }
 
 /// The result of [`run_row`](crate::train::prerequisites::run_row) and [`run_row_in`].
@@ -161,6 +252,7 @@ pub fn run_row_in(
         ));
     }
 
+    let supervision = Supervision::open(config, &root)?;
     let device = autodiff_device();
     let optim = adam(config);
     let resuming = options.resume && !options.force;
@@ -173,7 +265,9 @@ pub fn run_row_in(
         ),
     };
     start_run_dir(&dir, config, options)?;
-    let names = LossTerms::names(&config.plan);
+    let mut curve = Curve::start(config, options, &root, &run, state.next_step)?;
+    curve.evaluate_due(&model, config, state.next_step)?;
+    let names = Supervision::term_names(config);
     let bar = progress_bar(config, state.next_step, options.progress);
     let started = Instant::now();
     let first_step = state.next_step;
@@ -183,8 +277,9 @@ pub fn run_row_in(
         let batches = epoch_batches(config.seed, epoch, train.len(), config.batch_size);
         let indices = &batches[(step % batches_per_epoch as u64) as usize];
         let batch = train.batch(indices, config.seed, epoch, AugmentMode::Train, &device)?;
+        let oracle = supervision.oracle(&train, &batch, &device)?;
         let frames = StepFrames { color: batch.color, color_aug: batch.color_aug };
-        let terms = step_loss(&model, config, &frames, step)?;
+        let terms = supervision.loss(&model, config, &frames, step, &oracle)?;
         let values = match finite_terms(config, &dir, step, &terms) {
             Ok(values) => values,
             Err(error) => {
@@ -199,7 +294,7 @@ pub fn run_row_in(
                 return Err(error);
             }
         };
-        let total = terms.total();
+        let total = total(&terms);
         let learning_rate = config.optimizer.learning_rate_at(step);
         let grads = GradientsParams::from_grads(total.backward(), &model);
         model = optim.step(learning_rate, model, grads);
@@ -210,6 +305,7 @@ pub fn run_row_in(
         state.next_step += 1;
         let done = state.next_step;
         let stopping = options.stop_after == Some(done) && done < config.steps;
+        curve.evaluate_due(&model, config, done)?;
         if done % config.checkpoint_every == 0 || done == config.steps || stopping {
             if options.checkpoints == Checkpoints::Periodic {
                 checkpoint::save(&dir, &model, &optim, &state)?;
@@ -238,6 +334,13 @@ pub fn run_row_in(
     let metrics = run_metrics(config, &test, &predictions)?;
     let metrics_json = serde_json::to_vec_pretty(&metrics).expect("metrics serialise");
     write_atomic(&run.metrics(), &metrics_json)?;
+    let diagnostics = RunDiagnostics {
+        row: config.row.clone(),
+        bounds: config.plan.representation.bounds(),
+        saturation: predictions_saturation(config, &predictions),
+        layout_prior: layout_prior_errors(&train, &test)?,
+    };
+    write_atomic(&run.diagnostics(), &serde_json::to_vec_pretty(&diagnostics).expect("json"))?;
     for (i, disp) in predictions.disparity.iter().take(config.depth_pngs).enumerate() {
         write_atomic(&run.depth_png(i), &depth_png(disp)?)?;
     }
@@ -298,9 +401,16 @@ pub fn run_is_current(dir: &Path) -> Result<bool> {
     let Ok(mut rows) = crate::train::rows::find_rows(&[row]) else {
         return Ok(false);
     };
+    let signal = match stored.get("signal").cloned() {
+        None => crate::train::config::TrainingSignal::SelfSupervised,
+        Some(value) => match serde_json::from_value(value) {
+            Ok(signal) => signal,
+            Err(_) => return Ok(false),
+        },
+    };
     let config = TrainConfig::resolve(&rows.remove(0), profile, seed)?;
     let config = if config.steps == steps { config } else { config.with_steps(steps) };
-    stored_config_is(dir, &config)
+    stored_config_is(dir, &config.with_signal(signal))
 }
 
 /// Refuses to overwrite a run (without `--force`) and checks that a resumed run's
@@ -351,11 +461,10 @@ fn finite_terms(
     config: &TrainConfig,
     dir: &Path,
     step: u64,
-    terms: &LossTerms,
+    terms: &[NamedTerm],
 ) -> Result<Vec<f64>> {
-    let named = terms.named();
-    let mut values = Vec::with_capacity(named.len());
-    for (name, term) in &named {
+    let mut values = Vec::with_capacity(terms.len());
+    for (name, term) in terms {
         let value: f64 = term.clone().into_scalar::<f32>() as f64;
         if !value.is_finite() {
             let checkpoint = match checkpoint::latest(dir) {

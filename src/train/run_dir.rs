@@ -44,9 +44,21 @@ impl RunDir {
     pub const TIMING: &'static str = "timing.json";
     /// Present iff the run stopped on a non-finite loss.
     pub const DIVERGED: &'static str = "diverged.json";
+    /// The test predictions against the representation's bounds (not checksummed).
+    pub const DIAGNOSTICS: &'static str = "diagnostics.json";
+    /// The learning curve (present only for runs trained with `--curve-every`).
+    pub const CURVE: &'static str = "curve.csv";
     /// The small files a committed record keeps, in this order.
-    pub const RECORD_FILES: [&'static str; 6] =
-        [Self::CONFIG, Self::METRICS, Self::CHECKSUMS, Self::TIMING, Self::LOSS, Self::DIVERGED];
+    pub const RECORD_FILES: [&'static str; 8] = [
+        Self::CONFIG,
+        Self::METRICS,
+        Self::CHECKSUMS,
+        Self::TIMING,
+        Self::LOSS,
+        Self::DIVERGED,
+        Self::DIAGNOSTICS,
+        Self::CURVE,
+    ];
 
     /// The run folder at `path`.
     pub fn new(path: impl Into<PathBuf>) -> RunDir {
@@ -86,6 +98,16 @@ impl RunDir {
     /// `diverged.json`.
     pub fn diverged(&self) -> PathBuf {
         self.path.join(Self::DIVERGED)
+    }
+
+    /// `diagnostics.json`.
+    pub fn diagnostics(&self) -> PathBuf {
+        self.path.join(Self::DIAGNOSTICS)
+    }
+
+    /// `curve.csv`.
+    pub fn curve(&self) -> PathBuf {
+        self.path.join(Self::CURVE)
     }
 
     /// `depth_<i>.png`, the i-th colour-mapped test prediction.

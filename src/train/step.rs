@@ -149,6 +149,18 @@ fn mismatch(part: &str, plan_needs: bool) -> Error {
     )
 }
 
+/// The target's depth `[B, 1, H, W]` at full resolution, one map per scale, from the depth
+/// net alone (the supervised oracle, [`crate::train::supervision`]).
+///
+/// # Errors
+/// If the frames' shapes are not valid network inputs, or the model's uncertainty channel is
+/// not the plan's.
+pub fn target_depth(model: &Model, plan: &LossPlan, frames: &StepFrames) -> Result<Vec<Tensor<4>>> {
+    let [_, _, h, w] = frames.color[1].dims();
+    let scales = depth_outputs(model, plan, frames, &[1], (h, w))?;
+    Ok(scales.into_iter().map(|s| s.depth[1].clone().expect("the target's depth")).collect())
+}
+
 /// The depth net's outputs per scale for the frames in `predicted`, from one pass on their
 /// stacked batch (DIFFERENCE(source-depth-stacked-batch)); every scale's raw output is
 /// upsampled to full resolution before it becomes depth

@@ -96,6 +96,8 @@ fn the_suggested_force_command_repeats_every_option_that_decides_the_run() {
         force: false,
         plan: false,
         seeds: 1,
+        curve_every: None,
+        signal: monodepth_repro::train::config::TrainingSignal::SelfSupervised,
     };
     assert_eq!(
         rerun_command(&args, "R0", "--force"),

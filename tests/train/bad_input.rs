@@ -44,6 +44,8 @@ fn reproduce_names_a_finished_run_of_another_configuration_instead_of_keeping_it
         force,
         plan: false,
         seeds: 1,
+        curve_every: None,
+        signal: monodepth_repro::train::config::TrainingSignal::SelfSupervised,
     };
     let error = reproduce(&args(false)).unwrap_err().to_string();
     assert!(error.contains("another configuration") && error.contains("R0"), "{error}");

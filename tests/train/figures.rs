@@ -6,7 +6,7 @@ use monodepth_repro::results::report::ReportOptions;
 use monodepth_repro::results::report::report;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::run::Checkpoints;
-use monodepth_repro::train::{TrainConfig, TrainProfile};
+use monodepth_repro::train::{LearningCurve, RunOptions, TrainConfig, TrainProfile};
 
 fn dimensions(png: &[u8]) -> (u32, u32) {
     let image = image::load_from_memory(png).expect("a PNG");
@@ -45,7 +45,9 @@ fn report_draws_byte_identical_figures_from_the_records_alone() {
     for id in ["R0", "R1"] {
         let config =
             TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
-        super::finished(&config, &options);
+        // R1 records a learning curve too.
+        let curve = if id == "R1" { LearningCurve::Every(1) } else { LearningCurve::Off };
+        super::finished(&config, &RunOptions { curve, ..options.clone() });
     }
     let results = tempfile::tempdir().unwrap();
     let args = |name: &str, runs_dir: Option<std::path::PathBuf>| ReportOptions {
@@ -66,7 +68,12 @@ fn report_draws_byte_identical_figures_from_the_records_alone() {
         .collect();
     assert_eq!(
         names,
-        ["scale_ratios_smoke.png", "loss_curves_smoke_table2.png", "ablations_smoke.png"],
+        [
+            "scale_ratios_smoke.png",
+            "loss_curves_smoke_table2.png",
+            "ablations_smoke.png",
+            "learning_curves_smoke.png"
+        ],
         "Table 3 has no finished row here, so no loss-curve figure of its own"
     );
     // From the records alone (an empty runs folder): the same bytes.
@@ -80,4 +87,13 @@ fn report_draws_byte_identical_figures_from_the_records_alone() {
     for figure in &first.figures {
         assert!(section.contains(&format!("]({})", figure.path)), "{} is linked", figure.path);
     }
+    // The reference points, the depth against the bounds (both rows are plain disparity
+    // clamped to [1, 100]) and R1's curve (points at steps 0, 1, 2) are in the section.
+    assert!(section.contains("| layout prior (per-pixel mean of the training ground truth) |"));
+    assert!(section.contains("No supervised oracle is recorded yet"), "{section}");
+    assert!(section.contains("| R0 | 1 | 100 |"), "{section}");
+    for step in 0..=2 {
+        assert!(section.contains(&format!("| R1 | {step} |")), "curve point {step}: {section}");
+    }
+    assert!(!section.contains("| R0 | 0 |"), "R0 has no curve: {section}");
 }

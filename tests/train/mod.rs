@@ -5,11 +5,13 @@ mod bad_input;
 mod comparisons;
 mod concurrent;
 mod config;
+mod curve;
 mod determinism;
 mod figures;
 mod loss_axes;
 mod oracle;
 mod plan;
+mod reference;
 mod report;
 mod run_dir;
 mod smoke;
@@ -64,6 +66,7 @@ pub fn options(runs: &Path, checkpoints: Checkpoints) -> RunOptions {
         stop_after: None,
         progress: false,
         checkpoints,
+        curve: monodepth_repro::train::LearningCurve::Off,
     }
 }
 

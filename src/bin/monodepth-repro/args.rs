@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use monodepth_repro::data::commands::{DataCommand, DatasetOptions};
 use monodepth_repro::data::profile::{DEFAULT_SEED, Profile, parse_resolution};
 use monodepth_repro::results::report::ReportOptions;
-use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainProfile};
+use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainProfile, TrainingSignal};
 use monodepth_repro::train::reproduce::ReproduceOptions;
 
 /// A training profile on the command line ([`TrainProfile`]).
@@ -25,6 +25,24 @@ impl From<TrainProfileArg> for TrainProfile {
             TrainProfileArg::Smoke => TrainProfile::Smoke,
             TrainProfileArg::Mini => TrainProfile::Mini,
             TrainProfileArg::Full => TrainProfile::Full,
+        }
+    }
+}
+
+/// An oracle reference point on the command line ([`TrainingSignal`]).
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum ReferenceArg {
+    /// The row's loss with the exact camera motion in place of the pose net's.
+    ExactPoses,
+    /// The row's depth network trained on the true depth (mean absolute log error).
+    Supervised,
+}
+
+impl From<ReferenceArg> for TrainingSignal {
+    fn from(r: ReferenceArg) -> TrainingSignal {
+        match r {
+            ReferenceArg::ExactPoses => TrainingSignal::ExactPoses,
+            ReferenceArg::Supervised => TrainingSignal::SupervisedDepth,
         }
     }
 }
@@ -86,6 +104,14 @@ pub struct ReproduceArgs {
     /// With `--plan`: this many run seeds, from `--seed` upward (`--seed`, `--seed` + 1, ...).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub seeds: u64,
+    /// Record the learning curve: evaluate on the validation split at step 0 and every N
+    /// steps (and at the end) into the run's curve.csv; training is unchanged by it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub curve_every: Option<u64>,
+    /// Train an oracle reference point instead of the paper's self-supervision (synthetic data
+    /// only): into runs/<profile>-exact-poses/ or runs/<profile>-supervised/.
+    #[arg(long, value_enum)]
+    pub reference: Option<ReferenceArg>,
 }
 
 impl From<ReproduceArgs> for ReproduceOptions {
@@ -102,6 +128,8 @@ impl From<ReproduceArgs> for ReproduceOptions {
             force: a.force,
             plan: a.plan,
             seeds: a.seeds,
+            curve_every: a.curve_every,
+            signal: a.reference.map_or(TrainingSignal::SelfSupervised, TrainingSignal::from),
         }
     }
 }

@@ -1,0 +1,226 @@
+//! The parts of the report that go beyond the paper's metrics (issue 17): where each row's
+//! depth lies against its representation's bounds (`diagnostics.json`) and the learning
+//! curves (`curve.csv`), read from the records in `results/<group>/<row>/`.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::ops::metrics::DepthErrors;
+use crate::results::report::RowResult;
+use crate::train::config::{TrainingSignal, signal_suffix};
+use crate::train::curve::{CurvePoint, parse_curve_csv};
+use crate::train::evaluate::RunMetrics;
+use crate::train::run::RunDiagnostics;
+use crate::train::run_dir::RunDir;
+
+/// The diagnostics of every finished row that has them, in table order.
+///
+/// # Errors
+/// A `diagnostics.json` that cannot be read or parsed (named).
+pub fn collect_diagnostics(
+    results_dir: &Path,
+    group: &str,
+    results: &[RowResult],
+) -> Result<Vec<RunDiagnostics>> {
+    let mut out = Vec::new();
+    for r in results.iter().filter(|r| r.run.is_some()) {
+        let path = RunDir::new(results_dir.join(group).join(&r.row.id)).diagnostics();
+        if path.is_file() {
+            let bytes = crate::data::io::read(&path)?;
+            out.push(
+                serde_json::from_slice(&bytes).map_err(|e| Error::parse(&path, e.to_string()))?,
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// The learning curve of every row whose record has one (finished or still training), in
+/// table order.
+///
+/// # Errors
+/// A `curve.csv` that cannot be read or parsed (named with its line).
+pub fn collect_curves(
+    results_dir: &Path,
+    group: &str,
+    results: &[RowResult],
+) -> Result<Vec<(String, Vec<CurvePoint>)>> {
+    let mut out = Vec::new();
+    for r in results {
+        let path = RunDir::new(results_dir.join(group).join(&r.row.id)).curve();
+        if path.is_file() {
+            let text = crate::data::io::read_text(&path)?;
+            out.push((r.row.id.clone(), parse_curve_csv(&path, &text)?));
+        }
+    }
+    Ok(out)
+}
+
+/// The markdown table of where each row's test depth lies against its bounds (empty when
+/// no row has diagnostics).
+pub fn render_saturation(diagnostics: &[RunDiagnostics]) -> String {
+    if diagnostics.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from(
+        "Depth against the representation's bounds (test predictions, raw network units; \
+         `at bound`: share of pixels within 5% of a bound; issue 17 asks that no row's median \
+         lie within 2x of its floor):\n\n| row | floor | ceiling | median depth | median / floor | at bound |\n|---|---|---|---|---|---|\n",
+    );
+    let bound = |b: Option<f32>| b.map_or_else(|| "none".to_string(), |v| format!("{v}"));
+    for d in diagnostics {
+        let s = &d.saturation;
+        let over = s.median_over_floor.map_or_else(|| "-".to_string(), |r| format!("{r:.2}"));
+        let flag = if s.median_over_floor.is_some_and(|r| r < 2.0) { " (within 2x)" } else { "" };
+        out.push_str(&format!(
+            "| {} | {} | {} | {:.3} | {over}{flag} | {:.1}% |\n",
+            d.row,
+            bound(d.bounds.floor),
+            bound(d.bounds.ceiling),
+            s.median_depth,
+            100.0 * s.bound_share
+        ));
+    }
+    out
+}
+
+/// The markdown table of the learning curves (empty when there are none): per row, each
+/// evaluation on the validation split.
+pub fn render_curves(curves: &[(String, Vec<CurvePoint>)]) -> String {
+    if curves.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from(
+        "Learning curves (validation split, evaluated while training; `results/<group>/<row>/curve.csv`):\n\n| row | step | abs_rel | a1 | rmse | const abs_rel | ratio med | median depth | at bound |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (row, points) in curves {
+        for p in points {
+            out.push_str(&format!(
+                "| {row} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.3} | {:.1}% |\n",
+                p.step,
+                p.abs_rel,
+                p.a1,
+                p.rmse,
+                p.baseline_abs_rel,
+                p.ratio_median,
+                p.median_depth,
+                100.0 * p.bound_share
+            ));
+        }
+    }
+    out
+}
+
+/// A finished oracle run recorded beside a group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OracleRun {
+    /// Which oracle.
+    pub signal: TrainingSignal,
+    /// Its row.
+    pub row: String,
+    /// Its metrics.
+    pub metrics: RunMetrics,
+    /// Its diagnostics (they hold the layout prior too), when recorded.
+    pub diagnostics: Option<RunDiagnostics>,
+}
+
+/// The oracle runs recorded beside a group: `results/<group>-exact-poses/<row>/` and
+/// `results/<group>-supervised/<row>/` that finished, in signal then folder order.
+///
+/// # Errors
+/// A finished oracle run whose `metrics.json` or `diagnostics.json` does not parse.
+pub fn collect_oracles(results_dir: &Path, group: &str) -> Result<Vec<OracleRun>> {
+    let mut out = Vec::new();
+    for signal in [TrainingSignal::ExactPoses, TrainingSignal::SupervisedDepth] {
+        let dir = results_dir.join(format!("{group}{}", signal_suffix(signal)));
+        for run in crate::results::records::sorted_subdirs(&dir)? {
+            let run = RunDir::new(run);
+            if !run.checksums().is_file() {
+                continue;
+            }
+            let metrics: RunMetrics = read_json(&run.metrics())?;
+            let diagnostics =
+                if run.diagnostics().is_file() { Some(read_json(&run.diagnostics())?) } else { None };
+            out.push(OracleRun { signal, row: metrics.row.clone(), metrics, diagnostics });
+        }
+    }
+    Ok(out)
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let bytes = crate::data::io::read(path)?;
+    serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
+}
+
+/// The supervised oracle the gap is measured to: M3's when recorded, else the first.
+pub fn gap_reference(oracles: &[OracleRun]) -> Option<&RunMetrics> {
+    let supervised = || oracles.iter().filter(|o| o.signal == TrainingSignal::SupervisedDepth);
+    supervised().find(|o| o.row == "M3").or_else(|| supervised().next()).map(|o| &o.metrics)
+}
+
+/// The share of the gap from the constant-depth baseline to the supervised oracle that a
+/// row's abs_rel closes: `(constant - row) / (constant - oracle)`; `None` when the oracle
+/// is no better than the constant (there is no gap to close).
+pub fn gap_closed(constant: f32, row: f32, oracle: f32) -> Option<f32> {
+    let gap = constant - oracle;
+    (gap > 0.0).then(|| (constant - row) / gap)
+}
+
+/// The markdown of the reference points (empty without any): the constant baseline, the
+/// layout prior, the oracles, and per finished row the share of the constant-to-supervised
+/// gap it closes.
+pub fn render_references(
+    results: &[RowResult],
+    diagnostics: &[RunDiagnostics],
+    oracles: &[OracleRun],
+) -> String {
+    let Some((constant, _, _)) = results.iter().find_map(|r| r.run.as_ref()) else {
+        return String::new();
+    };
+    let constant = constant.constant_depth_baseline;
+    let mut out = String::from(
+        "Reference points on the same test images (abs_rel and a1):\n\n| reference | abs_rel | a1 |\n|---|---|---|\n",
+    );
+    let line =
+        |name: &str, e: &DepthErrors| format!("| {name} | {:.3} | {:.3} |\n", e.abs_rel, e.a1);
+    out.push_str(&line("constant depth", &constant));
+    let layout = diagnostics.iter().chain(oracles.iter().filter_map(|o| o.diagnostics.as_ref()));
+    if let Some(d) = layout.into_iter().next() {
+        out.push_str(&line(
+            "layout prior (per-pixel mean of the training ground truth)",
+            &d.layout_prior,
+        ));
+    }
+    for OracleRun { signal, row, metrics: m, .. } in oracles {
+        let what = match signal {
+            TrainingSignal::ExactPoses => "exact-pose oracle",
+            TrainingSignal::SupervisedDepth => "supervised oracle",
+            TrainingSignal::SelfSupervised => continue,
+        };
+        out.push_str(&line(&format!("{what} ({row}, {} steps)", m.steps), &m.metrics));
+    }
+    match gap_reference(oracles) {
+        None => out.push_str(
+            "\nNo supervised oracle is recorded yet (`reproduce M3 --reference supervised`), so \
+             the share of the constant-to-oracle gap that each row closes is not shown.\n",
+        ),
+        Some(oracle) => {
+            out.push_str(&format!(
+                "\nShare of the gap from the constant baseline ({:.3}) to the supervised oracle ({}, {:.3}) that each row's abs_rel closes:\n\n| row | abs_rel | gap closed |\n|---|---|---|\n",
+                constant.abs_rel, oracle.row, oracle.metrics.abs_rel
+            ));
+            for r in results {
+                if let Some((m, _, _)) = &r.run {
+                    let closed =
+                        gap_closed(constant.abs_rel, m.metrics.abs_rel, oracle.metrics.abs_rel)
+                            .map_or_else(|| "-".to_string(), |g| format!("{:.0}%", 100.0 * g));
+                    out.push_str(&format!(
+                        "| {} | {:.3} | {closed} |\n",
+                        r.row.id, m.metrics.abs_rel
+                    ));
+                }
+            }
+        }
+    }
+    out
+}

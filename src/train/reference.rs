@@ -1,0 +1,123 @@
+//! Reference points that need no training (issue 17, item 1): the layout prior, a depth map
+//! that knows where the road and the sky usually are but nothing about the image.
+
+use crate::data::loader::{GroundTruthSource, KittiDataset};
+use crate::error::{Error, Result};
+use crate::eval::{EvalConfig, evaluate};
+use crate::host::HostTensor;
+use crate::ops::metrics::DepthErrors;
+
+/// The layout prior of a training split, as a disparity map `[H, W]` at the ground truth's
+/// resolution: per pixel, the mean of the training ground truth where it is valid.
+///
+/// # Formula
+/// ```text
+/// prior[p] = sum_i gt_i[p] / #{i : gt_i[p] > 0}     over training targets i with gt_i[p] > 0
+///          = sum of every valid gt value / their count   where no target has a value at p
+/// disparity = 1 / prior
+/// ```
+/// The evaluation median-scales it per test image, as it does the rows' predictions, so it
+/// is the best depth one fixed map can give after that scaling, up to the mean.
+///
+/// # Errors
+/// An empty split, unreadable ground truth, images of differing ground-truth size, or no
+/// valid ground-truth pixel at all.
+///
+/// # Reference
+/// None: a reference point of the harness (issue 17), from the same LiDAR ground truth
+/// ([`GroundTruthSource::Velodyne`]) the test set is scored against.
+pub fn layout_prior(train: &KittiDataset) -> Result<HostTensor> {
+    let split = || train.split_file().display().to_string();
+    if train.is_empty() {
+        return Err(Error::invalid(
+            split(),
+            "expected training samples for the layout prior, found none",
+        ));
+    }
+    let mut mean = PixelMean::default();
+    let mut size = (0, 0);
+    for i in 0..train.len() {
+        let gt = train.ground_truth(i, GroundTruthSource::Velodyne)?;
+        if i == 0 {
+            size = (gt.height, gt.width);
+        } else if (gt.height, gt.width) != size {
+            return Err(Error::invalid(
+                split(),
+                format!(
+                    "expected one ground-truth size for the layout prior, found {}x{} and {}x{}",
+                    size.1, size.0, gt.width, gt.height
+                ),
+            ));
+        }
+        mean.add(&gt.data);
+    }
+    let Some(depth) = mean.finish() else {
+        return Err(Error::invalid(
+            split(),
+            "expected valid ground-truth pixels for the layout prior, found none",
+        ));
+    };
+    let data = depth.iter().map(|d| 1.0 / d).collect();
+    Ok(HostTensor { shape: vec![size.0 as usize, size.1 as usize], data })
+}
+
+/// The seven metrics of the layout prior of `train` on the `test` images, median-scaled
+/// per image as the rows' predictions are ([`crate::eval::evaluate`]).
+///
+/// # Errors
+/// As [`layout_prior`], or unreadable test ground truth.
+pub fn layout_prior_errors(train: &KittiDataset, test: &KittiDataset) -> Result<DepthErrors> {
+    let prior = layout_prior(train)?;
+    let gt: Vec<HostTensor> = (0..test.len())
+        .map(|i| {
+            let map = test.ground_truth(i, GroundTruthSource::Velodyne)?;
+            Ok(HostTensor { shape: vec![map.height as usize, map.width as usize], data: map.data })
+        })
+        .collect::<Result<_>>()?;
+    let predictions = vec![prior; gt.len()];
+    Ok(evaluate(&predictions, &gt, &EvalConfig::default())?.errors)
+}
+
+/// The per-pixel mean of depth maps over their valid (`> 0`) values, accumulated one map at
+/// a time (in f64, in the order the maps are added).
+#[derive(Debug, Clone, Default)]
+pub struct PixelMean {
+    sum: Vec<f64>,
+    count: Vec<u32>,
+}
+
+impl PixelMean {
+    /// Adds one map.
+    ///
+    /// # Panics
+    /// If `depth` has another length than the maps added before.
+    pub fn add(&mut self, depth: &[f32]) {
+        if self.sum.is_empty() {
+            self.sum = vec![0.0; depth.len()];
+            self.count = vec![0; depth.len()];
+        }
+        assert_eq!(depth.len(), self.sum.len(), "PixelMean::add: maps of differing size");
+        for (p, &d) in depth.iter().enumerate().filter(|(_, d)| **d > 0.0) {
+            self.sum[p] += d as f64;
+            self.count[p] += 1;
+        }
+    }
+
+    /// Per pixel, the mean of its valid values; a pixel without any gets the mean of all
+    /// valid values. `None` when no map had a valid value.
+    pub fn finish(&self) -> Option<Vec<f32>> {
+        let total: f64 = self.sum.iter().sum();
+        let hits: u64 = self.count.iter().map(|&c| c as u64).sum();
+        if hits == 0 {
+            return None;
+        }
+        let fallback = total / hits as f64;
+        Some(
+            self.sum
+                .iter()
+                .zip(&self.count)
+                .map(|(s, &c)| if c > 0 { s / c as f64 } else { fallback } as f32)
+                .collect(),
+        )
+    }
+}

@@ -1,0 +1,77 @@
+//! The reference points (issue 17, item 1): the oracles train on the synthetic truth into
+//! their own groups, and the gap a row closes is computed as documented.
+
+use burn::tensor::{Tensor, TensorData};
+use monodepth_repro::backend::default_device;
+use monodepth_repro::results::truth::gap_closed;
+use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainingSignal};
+use monodepth_repro::train::oracle::SKY_DEPTH_M;
+use monodepth_repro::train::run::{Checkpoints, run_dir, run_is_current};
+use monodepth_repro::train::supervision::{SUPERVISED_TERM, supervised_depth_loss};
+use monodepth_repro::train::{TrainConfig, TrainProfile};
+
+fn s2(signal: TrainingSignal) -> TrainConfig {
+    TrainConfig::resolve(&super::row("S2"), TrainProfile::Smoke, DEFAULT_RUN_SEED)
+        .unwrap()
+        .with_signal(signal)
+}
+
+#[test]
+fn the_oracles_train_on_the_synthetic_truth_into_their_own_groups() {
+    let runs = tempfile::tempdir().unwrap();
+    let options = super::options(runs.path(), Checkpoints::Off);
+    let paper = super::finished(&s2(TrainingSignal::SelfSupervised), &options);
+    for (signal, group) in [
+        (TrainingSignal::ExactPoses, "smoke-exact-poses"),
+        (TrainingSignal::SupervisedDepth, "smoke-supervised"),
+    ] {
+        let config = s2(signal);
+        let dir = run_dir(runs.path(), &config);
+        assert_eq!(dir, runs.path().join(group).join("S2"));
+        let oracle = super::finished(&config, &options);
+        assert_ne!(oracle.weights, paper.weights, "{group}: the oracle trains other weights");
+        let stored = std::fs::read_to_string(dir.join("config.json")).unwrap();
+        let name = serde_json::to_string(&signal).unwrap();
+        assert!(stored.contains(&format!("\"signal\": {name}")), "{group}: {stored}");
+        assert!(run_is_current(&dir).unwrap(), "{group}: its config is this code's");
+        let header = std::fs::read_to_string(dir.join("loss.csv")).unwrap();
+        let header = header.lines().next().unwrap().to_string();
+        match signal {
+            TrainingSignal::SupervisedDepth => {
+                assert_eq!(header, format!("step,learning_rate,total,{SUPERVISED_TERM}"))
+            }
+            _ => assert!(header.contains("photometric"), "{group}: {header}"),
+        }
+    }
+    // The paper's rows keep their config.json as before the oracles: no `signal` field.
+    let paper_config = std::fs::read_to_string(
+        run_dir(runs.path(), &s2(TrainingSignal::SelfSupervised)).join("config.json"),
+    )
+    .unwrap();
+    assert!(!paper_config.contains("signal"), "{paper_config}");
+}
+
+#[test]
+fn the_supervised_loss_is_the_mean_log_error_over_pixels_with_a_surface() {
+    let device = default_device();
+    let map =
+        |v: [f32; 4]| Tensor::<4>::from_data(TensorData::new(v.to_vec(), [1, 1, 2, 2]), &device);
+    let e = std::f32::consts::E;
+    // Pixel 1 is off by a factor e (log error 1); pixel 2 is sky and does not count.
+    let truth = map([1.0, e, SKY_DEPTH_M, 2.0]);
+    let depth = map([1.0, 1.0, 1.0, 2.0]);
+    let loss = supervised_depth_loss(&[depth.clone()], truth.clone()).into_scalar::<f32>();
+    assert!((loss - 1.0 / 3.0).abs() < 1e-6, "{loss}");
+    // A second, exact scale halves the mean over scales.
+    let loss = supervised_depth_loss(&[depth, truth.clone()], truth).into_scalar::<f32>();
+    assert!((loss - 1.0 / 6.0).abs() < 1e-6, "{loss}");
+}
+
+#[test]
+fn the_gap_closed_runs_from_the_constant_baseline_to_the_oracle() {
+    // Values exact in binary, so the shares are exact too.
+    assert_eq!(gap_closed(0.75, 0.5, 0.25), Some(0.5));
+    assert_eq!(gap_closed(0.75, 0.75, 0.25), Some(0.0));
+    assert_eq!(gap_closed(0.75, 1.0, 0.25), Some(-0.5), "a row worse than the constant");
+    assert_eq!(gap_closed(0.75, 0.5, 0.75), None, "an oracle no better than the constant");
+}
