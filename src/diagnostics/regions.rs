@@ -3,7 +3,7 @@
 use crate::ops::metrics::{DepthErrors, depth_errors};
 
 /// The depth errors of the valid pixels inside a region and outside it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RegionErrors {
     /// Inside the region; `None` when no valid pixel is inside.
     pub inside: Option<DepthErrors>,

@@ -344,7 +344,16 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
     }
     // Two reports into one results folder at once would interleave their records.
     let _lock = crate::data::io::lock_or_refuse(&args.results, "recording runs into")?;
+    let registration = crate::results::preregistration::Preregistration::committed();
+    let registered = registration.profile == args.profile
+        && registration.seeds.first().is_some_and(|&seed| registration.group(seed) == group);
     let mut records = Vec::new();
+    if let (Some(runs), true) = (&runs, registered) {
+        // The other seeds of the pre-registered comparisons, decided in this group's section.
+        for &seed in &registration.seeds[1..] {
+            records.extend(record_runs(runs, &args.results, &registration.group(seed))?);
+        }
+    }
     if let Some(runs) = &runs {
         // The group, and the oracle reference runs beside it.
         for signal in [
@@ -421,7 +430,15 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
     let truth = [
         truth::render_references(&results, &diagnostics, &oracles),
         truth::render_saturation(&diagnostics),
+        truth::render_regions(&diagnostics),
         truth::render_curves(&curves),
+        if registered {
+            let outcomes =
+                crate::results::preregistration::decide_registered(&registration, &args.results)?;
+            crate::results::preregistration::render(&registration, &outcomes)
+        } else {
+            String::new()
+        },
     ]
     .into_iter()
     .filter(|part| !part.is_empty())

@@ -84,6 +84,34 @@ pub fn render_saturation(diagnostics: &[RunDiagnostics]) -> String {
     out
 }
 
+/// The markdown table of the truth diagnostics (empty when no row has them): abs_rel on
+/// moving objects against static pixels and near true depth edges against the rest.
+pub fn render_regions(diagnostics: &[RunDiagnostics]) -> String {
+    let with: Vec<_> = diagnostics.iter().filter_map(|d| Some((&d.row, d.regions?))).collect();
+    if with.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from(
+        "Truth diagnostics (test pixels pooled over images, each image median-scaled as scored): \
+         abs_rel on moving objects vs static pixels, and within one pixel of a true depth edge \
+         (ratio > 1.1, where occlusions happen) vs elsewhere; pixel counts in brackets:\n\n\
+         | row | moving | static | at depth edges | elsewhere |\n|---|---|---|---|---|\n",
+    );
+    let cell = |e: Option<DepthErrors>, n: usize| {
+        e.map_or_else(|| format!("- ({n})"), |e| format!("{:.3} ({n})", e.abs_rel))
+    };
+    for (row, r) in with {
+        out.push_str(&format!(
+            "| {row} | {} | {} | {} | {} |\n",
+            cell(r.moving.inside, r.moving.inside_pixels),
+            cell(r.moving.outside, r.moving.outside_pixels),
+            cell(r.depth_edges.inside, r.depth_edges.inside_pixels),
+            cell(r.depth_edges.outside, r.depth_edges.outside_pixels)
+        ));
+    }
+    out
+}
+
 /// The markdown table of the learning curves (empty when there are none): per row, each
 /// evaluation on the validation split.
 pub fn render_curves(curves: &[(String, Vec<CurvePoint>)]) -> String {
@@ -139,8 +167,11 @@ pub fn collect_oracles(results_dir: &Path, group: &str) -> Result<Vec<OracleRun>
                 continue;
             }
             let metrics: RunMetrics = read_json(&run.metrics())?;
-            let diagnostics =
-                if run.diagnostics().is_file() { Some(read_json(&run.diagnostics())?) } else { None };
+            let diagnostics = if run.diagnostics().is_file() {
+                Some(read_json(&run.diagnostics())?)
+            } else {
+                None
+            };
             out.push(OracleRun { signal, row: metrics.row.clone(), metrics, diagnostics });
         }
     }

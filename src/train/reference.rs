@@ -1,11 +1,16 @@
 //! Reference points that need no training (issue 17, item 1): the layout prior, a depth map
-//! that knows where the road and the sky usually are but nothing about the image.
+//! that knows where the road and the sky usually are but nothing about the image; and the
+//! truth diagnostics of a row's test predictions on the regions the renderer knows (item 7).
+
+use serde::{Deserialize, Serialize};
 
 use crate::data::loader::{GroundTruthSource, KittiDataset};
+use crate::diagnostics::{RegionErrors, depth_edges, region_errors};
 use crate::error::{Error, Result};
-use crate::eval::{EvalConfig, evaluate};
+use crate::eval::{EvalConfig, evaluate, resize_bilinear};
 use crate::host::HostTensor;
-use crate::ops::metrics::DepthErrors;
+use crate::ops::metrics::{DepthErrors, eval_mask, median_scaling, scale_and_clamp};
+use crate::train::evaluate::Predictions;
 
 /// The layout prior of a training split, as a disparity map `[H, W]` at the ground truth's
 /// resolution: per pixel, the mean of the training ground truth where it is valid.
@@ -120,4 +125,80 @@ impl PixelMean {
                 .collect(),
         )
     }
+}
+
+/// The rows' errors on the regions the renderer knows, pooled over the pixels of every test
+/// image (issue 17, item 7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TruthRegions {
+    /// Inside: pixels of moving objects (the generator's `moving_mask`); outside: the rest.
+    pub moving: RegionErrors,
+    /// Inside: pixels next to a true depth discontinuity of more than 10% (where occlusions
+    /// happen, [`depth_edges`] of the dense depth); outside: the rest.
+    pub depth_edges: RegionErrors,
+}
+
+/// The true-depth ratio across a 4-neighbour above which a pixel is at a depth edge.
+pub const EDGE_RATIO: f32 = 1.1;
+
+/// The errors of `predictions` on moving objects and near depth edges of the `test` images,
+/// each image's prediction scaled by its own median ratio over all its valid pixels, as the
+/// evaluation scores it; `None` for data without the synthetic truth (no moving masks).
+///
+/// # Errors
+/// Unreadable ground truth, or masks and depth maps at another size than the LiDAR ground
+/// truth.
+pub fn truth_regions(
+    test: &KittiDataset,
+    predictions: &Predictions,
+) -> Result<Option<TruthRegions>> {
+    let config = EvalConfig::default();
+    let (mut gt_all, mut pred_all, mut valid_all, mut moving_all, mut edges_all) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (i, disp) in predictions.disparity.iter().enumerate() {
+        let Ok((moving, (mw, mh))) = test.moving_mask(i) else {
+            return Ok(None);
+        };
+        let gt = test.ground_truth(i, GroundTruthSource::Velodyne)?;
+        let dense = test.ground_truth(i, GroundTruthSource::DensePng)?;
+        let (h, w) = (gt.height as usize, gt.width as usize);
+        if (dense.height, dense.width) != (gt.height, gt.width) {
+            return Err(Error::invalid(
+                test.split_file().display().to_string(),
+                format!(
+                    "image {i}: expected the dense depth ({}x{}) at the ground truth's {w}x{h}",
+                    dense.width, dense.height
+                ),
+            ));
+        }
+        // The mask is stored at the RGB resolution (the ground truth at twice it): nearest.
+        let (mw, mh) = (mw as usize, mh as usize);
+        let moving: Vec<bool> =
+            (0..h * w).map(|p| moving[((p / w) * mh / h) * mw + (p % w) * mw / w]).collect();
+        let disp = resize_bilinear(&disp.data, (disp.shape[0], disp.shape[1]), (h, w));
+        let valid = eval_mask(&gt.data, h, w, config.crop, config.min_depth, config.max_depth);
+        let (g, p): (Vec<f32>, Vec<f32>) = valid
+            .iter()
+            .zip(gt.data.iter().zip(&disp))
+            .filter(|(v, _)| **v)
+            .map(|(_, (&g, &d))| (g, 1.0 / d))
+            .unzip();
+        if g.is_empty() {
+            continue;
+        }
+        let (ratio, _) = median_scaling(&g, &p, config.min_depth, config.max_depth);
+        let depth: Vec<f32> = disp.iter().map(|d| 1.0 / d).collect();
+        pred_all.extend(scale_and_clamp(&depth, ratio, config.min_depth, config.max_depth));
+        gt_all.extend(gt.data.iter().map(|&g| if g > 0.0 { g } else { 1.0 }));
+        valid_all.extend(valid);
+        moving_all.extend(moving);
+        edges_all.extend(depth_edges(&dense.data, h, w, EDGE_RATIO));
+    }
+    if gt_all.is_empty() {
+        return Ok(None);
+    }
+    Ok(Some(TruthRegions {
+        moving: region_errors(&gt_all, &pred_all, &valid_all, &moving_all),
+        depth_edges: region_errors(&gt_all, &pred_all, &valid_all, &edges_all),
+    }))
 }

@@ -39,7 +39,7 @@ use crate::train::curve::{
 use crate::train::data::prepare_data;
 use crate::train::evaluate::{RunMetrics, depth_png, predict, run_metrics, test_set};
 use crate::train::fingerprint::cpu_fingerprint;
-use crate::train::reference::layout_prior_errors;
+use crate::train::reference::{TruthRegions, layout_prior_errors, truth_regions};
 use crate::train::run_dir::RunDir;
 use crate::train::step::StepFrames;
 use crate::train::supervision::{NamedTerm, Supervision, total};
@@ -128,6 +128,9 @@ pub struct RunDiagnostics {
     /// The layout prior's metrics on the same test images: the per-pixel mean of the
     /// training ground truth, median-scaled per image ([`crate::train::reference`]).
     pub layout_prior: DepthErrors,
+    /// The test predictions' errors on moving objects and near depth edges against the rest
+    /// (synthetic data only; `None` on real KITTI).
+    pub regions: Option<TruthRegions>,
 }
 
 /// The learning curve of a run being trained: the validation split and the points so far.
@@ -174,7 +177,7 @@ impl Curve {
         let (Some(every), Some(validation)) = (self.every, &self.validation) else {
             return Ok(());
         };
-        let due = done % every == 0 || done == config.steps;
+        let due = done.is_multiple_of(every) || done == config.steps;
         if !due || self.points.iter().any(|p| p.step == done) {
             return Ok(());
         }
@@ -339,6 +342,7 @@ pub fn run_row_in(
         bounds: config.plan.representation.bounds(),
         saturation: predictions_saturation(config, &predictions),
         layout_prior: layout_prior_errors(&train, &test)?,
+        regions: truth_regions(&test, &predictions)?,
     };
     write_atomic(&run.diagnostics(), &serde_json::to_vec_pretty(&diagnostics).expect("json"))?;
     for (i, disp) in predictions.disparity.iter().take(config.depth_pngs).enumerate() {

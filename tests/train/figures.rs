@@ -96,4 +96,8 @@ fn report_draws_byte_identical_figures_from_the_records_alone() {
         assert!(section.contains(&format!("| R1 | {step} |")), "curve point {step}: {section}");
     }
     assert!(!section.contains("| R0 | 0 |"), "R0 has no curve: {section}");
+    assert!(
+        section.contains("| row | moving | static | at depth edges | elsewhere |"),
+        "{section}"
+    );
 }

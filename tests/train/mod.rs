@@ -11,6 +11,7 @@ mod figures;
 mod loss_axes;
 mod oracle;
 mod plan;
+mod preregistration;
 mod reference;
 mod report;
 mod run_dir;

@@ -60,7 +60,8 @@ fn the_supervised_loss_is_the_mean_log_error_over_pixels_with_a_surface() {
     // Pixel 1 is off by a factor e (log error 1); pixel 2 is sky and does not count.
     let truth = map([1.0, e, SKY_DEPTH_M, 2.0]);
     let depth = map([1.0, 1.0, 1.0, 2.0]);
-    let loss = supervised_depth_loss(&[depth.clone()], truth.clone()).into_scalar::<f32>();
+    let loss =
+        supervised_depth_loss(std::slice::from_ref(&depth), truth.clone()).into_scalar::<f32>();
     assert!((loss - 1.0 / 3.0).abs() < 1e-6, "{loss}");
     // A second, exact scale halves the mean over scales.
     let loss = supervised_depth_loss(&[depth, truth.clone()], truth).into_scalar::<f32>();
