@@ -248,7 +248,7 @@ pub fn render(
         out.push('\n');
     }
     for figure in figures {
-        out.push_str(&format!("\n![{}]({})\n", figure.alt, figure.path));
+        out.push_str(&format!("\n![{}]({})\n", figure.alt, figure.link));
     }
     out.push_str(&format!("\n{}\n", end_marker(group)));
     out
@@ -269,8 +269,11 @@ pub fn splice(text: &str, group: &str, section: &str) -> String {
 /// A figure the section links to.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Figure {
-    /// Its path, as written into the markdown (relative to where `report` ran).
+    /// Where it was written (relative to where `report` ran).
     pub path: String,
+    /// Its path as the markdown links it: relative to the folder of `--out` when the figure
+    /// lies below it, else [`Figure::path`].
+    pub link: String,
     /// Its alternative text.
     pub alt: String,
 }
@@ -423,7 +426,10 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         if let Some(png) = png {
             let path = figure_path(name);
             write_atomic(&path, &png)?;
-            figures.push(Figure { path: path.display().to_string(), alt: alt.to_string() });
+            // The link is relative to the markdown file's folder, so it works wherever --out is.
+            let base = args.out.parent().unwrap_or(Path::new(""));
+            let link = path.strip_prefix(base).unwrap_or(&path).display().to_string();
+            figures.push(Figure { path: path.display().to_string(), link, alt: alt.to_string() });
         }
     }
     let warmups = collect_warmups(&args.results, args.profile.name())?;

@@ -85,7 +85,9 @@ fn report_draws_byte_identical_figures_from_the_records_alone() {
     }
     let section = std::fs::read_to_string(results.path().join("first.md")).unwrap();
     for figure in &first.figures {
-        assert!(section.contains(&format!("]({})", figure.path)), "{} is linked", figure.path);
+        // first.md lies beside the folder first/, so the link is relative to it.
+        assert!(figure.link.starts_with("first/"), "{}", figure.link);
+        assert!(section.contains(&format!("]({})", figure.link)), "{} is linked", figure.link);
     }
     // The reference points, the depth against the bounds (both rows are plain disparity
     // clamped to [1, 100]) and R1's curve (points at steps 0, 1, 2) are in the section.
