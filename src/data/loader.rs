@@ -235,6 +235,11 @@ impl KittiDataset {
         &self.entries
     }
 
+    /// The data root this dataset was opened in.
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
     /// The split file this dataset was opened from.
     pub fn split_file(&self) -> &Path {
         &self.split_file

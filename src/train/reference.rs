@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::data::layout;
 use crate::data::loader::{GroundTruthSource, KittiDataset};
 use crate::diagnostics::{RegionErrors, depth_edges, region_errors};
 use crate::error::{Error, Result};
@@ -156,9 +157,15 @@ pub fn truth_regions(
     let (mut gt_all, mut pred_all, mut valid_all, mut moving_all, mut edges_all) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (i, disp) in predictions.disparity.iter().enumerate() {
-        let Ok((moving, (mw, mh))) = test.moving_mask(i) else {
+        // Real KITTI has no moving masks: no truth diagnostics. A mask that exists but does
+        // not read is an error like any other damaged file.
+        let entry = &test.entries()[i];
+        let mask_path =
+            layout::moving_mask_path(test.root(), &entry.folder, entry.frame, entry.side);
+        if !mask_path.is_file() {
             return Ok(None);
-        };
+        }
+        let (moving, (mw, mh)) = test.moving_mask(i)?;
         let gt = test.ground_truth(i, GroundTruthSource::Velodyne)?;
         let dense = test.ground_truth(i, GroundTruthSource::DensePng)?;
         let (h, w) = (gt.height as usize, gt.width as usize);
