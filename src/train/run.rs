@@ -135,8 +135,8 @@ pub struct RunDiagnostics {
 
 /// The learning curve of a run being trained: the validation split and the points so far.
 struct Curve {
-    every: Option<u64>,
-    validation: Option<KittiDataset>,
+    /// Every how many steps, on which split; `None`: no curve.
+    due: Option<(u64, KittiDataset)>,
     points: Vec<CurvePoint>,
     path: PathBuf,
 }
@@ -153,7 +153,7 @@ impl Curve {
     ) -> Result<Curve> {
         let path = run.curve();
         let LearningCurve::Every(every) = options.curve else {
-            return Ok(Curve { every: None, validation: None, points: Vec::new(), path });
+            return Ok(Curve { due: None, points: Vec::new(), path });
         };
         let validation = validation_set(root, config)?;
         let points = if next_step > 0 && path.is_file() {
@@ -164,7 +164,7 @@ impl Curve {
         } else {
             Vec::new()
         };
-        Ok(Curve { every: Some(every.max(1)), validation: Some(validation), points, path })
+        Ok(Curve { due: Some((every.max(1), validation)), points, path })
     }
 
     /// Evaluates after `done` steps when a point is due there and not yet recorded.
@@ -174,10 +174,10 @@ impl Curve {
         config: &TrainConfig,
         done: u64,
     ) -> Result<()> {
-        let (Some(every), Some(validation)) = (self.every, &self.validation) else {
+        let Some((every, validation)) = &self.due else {
             return Ok(());
         };
-        let due = done.is_multiple_of(every) || done == config.steps;
+        let due = done.is_multiple_of(*every) || done == config.steps;
         if !due || self.points.iter().any(|p| p.step == done) {
             return Ok(());
         }
