@@ -123,6 +123,16 @@ pub fn resize_bilinear(
     out
 }
 
+/// The ground-truth depth and the predicted depth `1 / disp` of the pixels `mask` keeps, in
+/// pixel order.
+pub fn valid_pairs(mask: &[bool], gt: &[f32], disp: &[f32]) -> (Vec<f32>, Vec<f32>) {
+    mask.iter()
+        .zip(gt.iter().zip(disp))
+        .filter(|(valid, _)| **valid)
+        .map(|(_, (&g, &d))| (g, 1.0 / d))
+        .unzip()
+}
+
 /// Evaluates one image: predicted disparity (any size) against ground-truth depth.
 ///
 /// # Errors
@@ -145,12 +155,7 @@ pub fn evaluate_image(
         config.min_depth,
         config.max_depth,
     );
-    let (gt, pred): (Vec<f32>, Vec<f32>) = mask
-        .iter()
-        .zip(gt_depth.data.iter().zip(&disp))
-        .filter(|(valid, _)| **valid)
-        .map(|(_, (&g, &d))| (g, 1.0 / d))
-        .unzip();
+    let (gt, pred) = valid_pairs(&mask, &gt_depth.data, &disp);
     if gt.is_empty() {
         return Err(Error::invalid(
             name,

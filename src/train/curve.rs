@@ -9,12 +9,11 @@ use std::path::Path;
 
 use burn::tensor::Device;
 
-use crate::data::layout::split_path;
-use crate::data::loader::{FrameSet, KittiDataset, LoaderOptions};
+use crate::data::loader::KittiDataset;
 use crate::diagnostics::{BOUND_TOLERANCE, Saturation, saturation};
 use crate::error::{Error, Result};
 use crate::train::config::TrainConfig;
-use crate::train::evaluate::{Predictions, predict, run_metrics};
+use crate::train::evaluate::{Predictions, predict, run_metrics, split_set};
 use crate::train::model::Model;
 
 /// One evaluation of the learning curve.
@@ -47,12 +46,7 @@ pub const CURVE_HEADER: &str =
 /// # Errors
 /// If the split file or a frame is missing.
 pub fn validation_set(root: &Path, config: &TrainConfig) -> Result<KittiDataset> {
-    let (width, height) = config.resolution;
-    KittiDataset::open(
-        root,
-        &split_path(root, "val"),
-        LoaderOptions { width, height, frames: FrameSet::Target },
-    )
+    split_set(root, config, "val")
 }
 
 /// The saturation of a set of predictions against the run's representation.

@@ -65,17 +65,26 @@ impl Predictions {
     }
 }
 
-/// The test split of the run's data at the training resolution.
+/// The target frames of split `name` (`test`, `val`) of the run's data at the training
+/// resolution.
+///
+/// # Errors
+/// If the split or a frame is missing.
+pub fn split_set(root: &Path, config: &TrainConfig, name: &str) -> Result<KittiDataset> {
+    let (width, height) = config.resolution;
+    KittiDataset::open(
+        root,
+        &split_path(root, name),
+        LoaderOptions { width, height, frames: FrameSet::Target },
+    )
+}
+
+/// The test split of the run's data at the training resolution ([`split_set`]).
 ///
 /// # Errors
 /// If the split or a frame is missing.
 pub fn test_set(root: &Path, config: &TrainConfig) -> Result<KittiDataset> {
-    let (width, height) = config.resolution;
-    KittiDataset::open(
-        root,
-        &split_path(root, "test"),
-        LoaderOptions { width, height, frames: FrameSet::Target },
-    )
+    split_set(root, config, "test")
 }
 
 /// Predicts every test image with `model` (put in validation mode by the caller).

@@ -8,7 +8,7 @@ use crate::data::layout;
 use crate::data::loader::{GroundTruthSource, KittiDataset};
 use crate::diagnostics::{RegionErrors, depth_edges, region_errors};
 use crate::error::{Error, Result};
-use crate::eval::{EvalConfig, evaluate, resize_bilinear};
+use crate::eval::{EvalConfig, evaluate, resize_bilinear, valid_pairs};
 use crate::host::HostTensor;
 use crate::ops::metrics::{DepthErrors, eval_mask, median_scaling, scale_and_clamp};
 use crate::train::evaluate::Predictions;
@@ -184,12 +184,7 @@ pub fn truth_regions(
             (0..h * w).map(|p| moving[((p / w) * mh / h) * mw + (p % w) * mw / w]).collect();
         let disp = resize_bilinear(&disp.data, (disp.shape[0], disp.shape[1]), (h, w));
         let valid = eval_mask(&gt.data, h, w, config.crop, config.min_depth, config.max_depth);
-        let (g, p): (Vec<f32>, Vec<f32>) = valid
-            .iter()
-            .zip(gt.data.iter().zip(&disp))
-            .filter(|(v, _)| **v)
-            .map(|(_, (&g, &d))| (g, 1.0 / d))
-            .unzip();
+        let (g, p) = valid_pairs(&valid, &gt.data, &disp);
         if g.is_empty() {
             continue;
         }
