@@ -186,6 +186,7 @@ impl EfficientNetConfig {
                     output,
                     stage.kernel,
                     stride,
+                    if index == 0 { StagePosition::First } else { StagePosition::Repeat },
                     stage.expand,
                     self.bn_momentum,
                     device,
@@ -228,6 +229,22 @@ fn batch_norm(channels: usize, momentum: f64, device: &Device) -> BatchNorm {
     BatchNormConfig::new(channels).with_momentum(momentum).with_epsilon(BN_EPSILON).init(device)
 }
 
+/// Where a block sits in its stage.
+///
+/// efficientnet_pytorch adds the identity skip only to a stage's repeated blocks: it keeps the
+/// first block's stride as a list (`[s]`), which its test `stride == 1` never equals. At the
+/// paper's widths a stage's first block always changes the channel count, so this decides
+/// nothing there; it does at reduced widths, where channel rounding can make a first block's
+/// input and output equal (B0 at width 0.25: stage 1 is 8 -> 8 channels; measured on the
+/// PyTorch fixture `fixtures/weights/efficientnet_b0_w025.pth`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StagePosition {
+    /// The stage's first block (its stride, its channel change).
+    First,
+    /// A later block (stride 1, channels unchanged).
+    Repeat,
+}
+
 /// Mobile inverted bottleneck block with squeeze-and-excitation (efficientnet_pytorch
 /// `MBConvBlock`).
 #[derive(Module, Debug)]
@@ -248,7 +265,8 @@ pub struct MbConvBlock {
     pub project_conv: Conv2d,
     /// Batch norm after the projection.
     pub bn2: BatchNorm,
-    /// Identity skip: stride 1 and equal input and output channels.
+    /// Identity skip: a repeated block of its stage (stride 1) with equal input and output
+    /// channels ([`StagePosition`]).
     pub identity_skip: bool,
 }
 
@@ -258,6 +276,7 @@ impl MbConvBlock {
         output: usize,
         kernel: usize,
         stride: usize,
+        position: StagePosition,
         expand: usize,
         bn_momentum: f64,
         device: &Device,
@@ -279,7 +298,7 @@ impl MbConvBlock {
             se_expand: same_conv(squeezed, expanded, 1, 1, 1, true, device),
             project_conv: same_conv(expanded, output, 1, 1, 1, false, device),
             bn2: bn(output),
-            identity_skip: stride == 1 && input == output,
+            identity_skip: position == StagePosition::Repeat && stride == 1 && input == output,
         }
     }
 

@@ -32,6 +32,7 @@ pub mod pose;
 pub mod resnet;
 pub mod table1;
 pub mod weights;
+pub mod weights_store;
 
 pub use decoder::{
     DepthDecoder, DepthDecoderConfig, DepthDecoderOutput, DepthHead, UncertaintyChannel,

@@ -1,5 +1,6 @@
-//! Loading torchvision-style ResNet state dicts (ImageNet weights exported from PyTorch) into
-//! the ResNet encoders.
+//! Loading ImageNet state dicts exported from PyTorch into the depth and pose encoders:
+//! torchvision's ResNets and efficientnet_pytorch's EfficientNets, from `.pth` (zip or legacy
+//! pickle) or `.safetensors` files ([`WeightFormat`]).
 //!
 //! # Key mapping (torchvision -> ours)
 //! | torchvision | ours |
@@ -9,6 +10,11 @@
 //! | `layerN.i.downsample.0.*` / `downsample.1.*` | `layerN.i.downsample.conv.*` / `.bn.*` |
 //! | `fc.*`, `*.num_batches_tracked` | ignored |
 //!
+//! # Key mapping (efficientnet_pytorch -> ours)
+//! Every path segment loses its leading `_` (`_blocks.3._depthwise_conv.weight` ->
+//! `blocks.3.depthwise_conv.weight`); batch norms map as above; `_fc.*` and
+//! `num_batches_tracked` are ignored.
+//!
 //! A multi-image encoder receives the one-image `conv1.weight` repeated N times along input
 //! channels and divided by N (monodepth2 `resnet_multiimage_input`). A deformable encoder keeps
 //! its zero offsets (not in torchvision files). Any other missing key, any unexpected key and
@@ -16,14 +22,14 @@
 
 use std::path::Path;
 
-use burn::store::{
-    ApplyError, ModuleSnapshot, ModuleStore, PathFilter, PyTorchToBurnAdapter, PytorchStore,
-    SafetensorsStore,
-};
+use burn::store::{ApplyError, ModuleSnapshot, ModuleStore, PathFilter};
 use burn::tensor::Tensor;
 
 use crate::error::{Error, Result};
+use crate::nn::efficientnet::EfficientNetEncoder;
+use crate::nn::encoder::DepthEncoder;
 use crate::nn::resnet::ResNetEncoder;
+pub use crate::nn::weights_store::{WeightFormat, WeightsStore};
 
 /// What a load did.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -36,33 +42,38 @@ pub struct LoadReport {
     pub ignored: Vec<String>,
 }
 
-/// File formats the loader reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum WeightFormat {
-    /// A safetensors file of a state dict.
-    Safetensors,
-    /// A `torch.save(state_dict)` file (`.pth` / `.pt`).
-    Pytorch,
-}
-
-impl WeightFormat {
-    /// Chooses by extension: `.safetensors`, else PyTorch pickle.
-    pub fn from_path(path: &Path) -> Self {
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("safetensors") => WeightFormat::Safetensors,
-            _ => WeightFormat::Pytorch,
-        }
-    }
-}
-
-/// Problems listed in one error message before "... and N more".
-const MAX_LISTED: usize = 25;
+/// Problems of one kind listed in an error message before "... and N more".
+const MAX_LISTED: usize = 12;
 
 const DOWNSAMPLE_REMAP: [(&str, &str); 2] =
     [(r"\.downsample\.0\.", ".downsample.conv."), (r"\.downsample\.1\.", ".downsample.bn.")];
 
+/// efficientnet_pytorch's attribute names start with `_` (`_blocks.3._bn1.weight`); ours
+/// do not (`blocks.3.bn1.weight`).
+const EFFICIENTNET_REMAP: [(&str, &str); 1] = [(r"(^|\.)_", "${1}")];
+
 fn not_conv1(path: &str, _container: &str) -> bool {
     path != "conv1.weight"
+}
+
+/// Loads a state dict into a depth encoder: torchvision's layout for the (deformable)
+/// ResNets ([`load_torchvision_resnet`]), efficientnet_pytorch's for the EfficientNets
+/// ([`load_efficientnet_pytorch`]).
+///
+/// # Errors
+/// As the loader of the encoder's family.
+pub fn load_depth_encoder(
+    encoder: DepthEncoder,
+    path: &Path,
+) -> Result<(DepthEncoder, LoadReport)> {
+    match encoder {
+        DepthEncoder::ResNet(e) => {
+            load_torchvision_resnet(e, path).map(|(e, r)| (DepthEncoder::ResNet(e), r))
+        }
+        DepthEncoder::EfficientNet(e) => {
+            load_efficientnet_pytorch(e, path).map(|(e, r)| (DepthEncoder::EfficientNet(e), r))
+        }
+    }
 }
 
 /// Loads a torchvision ResNet state dict into `encoder` (same depth, any width).
@@ -74,57 +85,76 @@ pub fn load_torchvision_resnet(
     encoder: ResNetEncoder,
     path: &Path,
 ) -> Result<(ResNetEncoder, LoadReport)> {
-    if !path.is_file() {
-        let source = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
-        return Err(Error::io(path, "reading weights", source));
-    }
     let multi = encoder.input_images > 1;
-    match WeightFormat::from_path(path) {
-        WeightFormat::Safetensors => {
-            let mut store = SafetensorsStore::from_file(path)
-                .with_from_adapter(PyTorchToBurnAdapter)
-                .validate(false)
-                .allow_partial(true);
-            for (from, to) in DOWNSAMPLE_REMAP {
-                store = store.with_key_remapping(from, to);
-            }
-            if multi {
-                store = store.filter(PathFilter::new().with_predicate(not_conv1));
-            }
-            apply(store, encoder, path)
-        }
-        WeightFormat::Pytorch => {
-            let mut store = PytorchStore::from_file(path).validate(false).allow_partial(true);
-            for (from, to) in DOWNSAMPLE_REMAP {
-                store = store.with_key_remapping(from, to);
-            }
-            if multi {
-                store = store.filter(PathFilter::new().with_predicate(not_conv1));
-            }
-            apply(store, encoder, path)
+    let filter = multi.then(|| PathFilter::new().with_predicate(not_conv1));
+    let mut store = WeightsStore::open(path, &DOWNSAMPLE_REMAP, filter)?;
+    let description = format!(
+        "a ResNet encoder with channels {:?} (module paths; downsample.0/1 shown as \
+         downsample.conv/bn)",
+        encoder.num_ch_enc
+    );
+    let (mut encoder, mut problems, report) = apply(&mut store, encoder, path)?;
+    if multi {
+        match conv1_for_multi_image(&mut store, &encoder, path) {
+            Ok(weight) => encoder.conv1.weight = burn::module::Param::from_tensor(weight),
+            Err(message) => problems.misshaped.push(message),
         }
     }
+    refuse_problems(problems, path, &description)?;
+    let mut report = report;
+    if multi {
+        report.applied.push("conv1.weight".to_string());
+        report.applied.sort();
+    }
+    Ok((encoder, report))
+}
+
+/// Loads an efficientnet_pytorch `EfficientNet` state dict into `encoder` (the same
+/// variant, any width): `_conv_stem`, `_bn0`, `_blocks.N.*`, `_conv_head` and `_bn1` load,
+/// `_fc.*` and `num_batches_tracked` are ignored.
+///
+/// # Errors
+/// - [`Error::Io`] / [`Error::Parse`] when the file cannot be read.
+/// - [`Error::Invalid`] naming the file and every missing, unexpected or mis-shaped key.
+pub fn load_efficientnet_pytorch(
+    encoder: EfficientNetEncoder,
+    path: &Path,
+) -> Result<(EfficientNetEncoder, LoadReport)> {
+    let mut store = WeightsStore::open(path, &EFFICIENTNET_REMAP, None)?;
+    let description = format!(
+        "an EfficientNet encoder with {} blocks and channels {:?} (module paths, without \
+         efficientnet_pytorch's leading underscores)",
+        encoder.blocks.len(),
+        encoder.num_ch_enc
+    );
+    let (encoder, problems, report) = apply(&mut store, encoder, path)?;
+    refuse_problems(problems, path, &description)?;
+    Ok((encoder, report))
 }
 
 fn ignored_key(key: &str) -> bool {
     key.starts_with("fc.") || key.ends_with("num_batches_tracked")
 }
 
-fn apply<S: ModuleStore>(
-    mut store: S,
-    mut encoder: ResNetEncoder,
+/// What does not fit, by kind (each sorted).
+#[derive(Debug, Default)]
+struct Problems {
+    missing: Vec<String>,
+    unexpected: Vec<String>,
+    misshaped: Vec<String>,
+}
+
+fn apply<M: ModuleSnapshot>(
+    store: &mut WeightsStore,
+    mut module: M,
     path: &Path,
-) -> Result<(ResNetEncoder, LoadReport)> {
-    let location = path.display().to_string();
-    let result = encoder
-        .load_from(&mut store)
+) -> Result<(M, Problems, LoadReport)> {
+    let result = module
+        .load_from(store)
         .map_err(|e| Error::parse(path, format!("reading the state dict: {e}")))?;
-    // Listed in this order: missing, unexpected, mis-shaped (each sorted).
-    let mut missing_keys = Vec::new();
-    let mut unexpected_keys = Vec::new();
-    let mut problems = Vec::new();
+    let mut problems = Problems::default();
     for error in &result.errors {
-        problems.push(match error {
+        problems.misshaped.push(match error {
             ApplyError::ShapeMismatch { path, expected, found } => format!(
                 "{path}: expected shape {:?}, found {:?}",
                 expected.to_vec(),
@@ -138,7 +168,7 @@ fn apply<S: ModuleStore>(
         if missing.contains("_offset.") {
             kept.push(missing.clone());
         } else {
-            missing_keys.push(format!("missing key {missing}"));
+            problems.missing.push(missing.clone());
         }
     }
     let mut ignored = Vec::new();
@@ -146,51 +176,56 @@ fn apply<S: ModuleStore>(
         if ignored_key(unused) {
             ignored.push(unused.clone());
         } else {
-            unexpected_keys.push(format!("unexpected key {unused}"));
+            problems.unexpected.push(unused.clone());
         }
     }
-    problems.sort();
-    missing_keys.sort();
-    unexpected_keys.sort();
-    missing_keys.append(&mut unexpected_keys);
-    missing_keys.append(&mut problems);
-    let mut problems = missing_keys;
-    if encoder.input_images > 1 {
-        match conv1_for_multi_image(&mut store, &encoder, path) {
-            Ok(weight) => encoder.conv1.weight = burn::module::Param::from_tensor(weight),
-            Err(message) => problems.push(message),
-        }
-    }
-    if !problems.is_empty() {
-        let total = problems.len();
-        if total > MAX_LISTED {
-            problems.truncate(MAX_LISTED);
-            problems.push(format!("... and {} more", total - MAX_LISTED));
-        }
-        return Err(Error::invalid(
-            location,
-            format!(
-                "the state dict does not fit a ResNet encoder with channels {:?} \
-                 ({total} problem(s); module paths, downsample.0/1 shown as downsample.conv/bn):\n  {}",
-                encoder.num_ch_enc,
-                problems.join("\n  ")
-            ),
-        ));
-    }
+    problems.missing.sort();
+    problems.unexpected.sort();
+    problems.misshaped.sort();
     let mut applied = result.applied.clone();
-    if encoder.input_images > 1 {
-        applied.push("conv1.weight".to_string());
-    }
     applied.sort();
     kept.sort();
     ignored.sort();
-    Ok((encoder, LoadReport { applied, kept, ignored }))
+    Ok((module, problems, LoadReport { applied, kept, ignored }))
+}
+
+/// An [`Error::Invalid`] naming `path`, counting the problems of each kind and listing the
+/// first [`MAX_LISTED`] of each, if there are any.
+fn refuse_problems(problems: Problems, path: &Path, description: &str) -> Result<()> {
+    let kinds = [
+        ("missing key", problems.missing),
+        ("unexpected key", problems.unexpected),
+        ("mis-shaped key", problems.misshaped),
+    ];
+    let total: usize = kinds.iter().map(|(_, list)| list.len()).sum();
+    if total == 0 {
+        return Ok(());
+    }
+    let counts: Vec<String> =
+        kinds.iter().map(|(kind, list)| format!("{} {kind}(s)", list.len())).collect();
+    let mut lines = Vec::new();
+    for (kind, list) in &kinds {
+        for item in list.iter().take(MAX_LISTED) {
+            lines.push(format!("{kind} {item}"));
+        }
+        if list.len() > MAX_LISTED {
+            lines.push(format!("... and {} more {kind}(s)", list.len() - MAX_LISTED));
+        }
+    }
+    Err(Error::invalid(
+        path.display().to_string(),
+        format!(
+            "the state dict does not fit {description}: {}:\n  {}",
+            counts.join(", "),
+            lines.join("\n  ")
+        ),
+    ))
 }
 
 /// `conv1.weight` of the file, repeated `input_images` times along input channels and divided
 /// by `input_images`.
-fn conv1_for_multi_image<S: ModuleStore>(
-    store: &mut S,
+fn conv1_for_multi_image(
+    store: &mut WeightsStore,
     encoder: &ResNetEncoder,
     path: &Path,
 ) -> std::result::Result<Tensor<4>, String> {
@@ -200,7 +235,7 @@ fn conv1_for_multi_image<S: ModuleStore>(
     let tensor = store
         .get_tensor("conv1.weight")
         .map_err(|e| format!("conv1.weight: {e}"))?
-        .ok_or_else(|| "missing key conv1.weight".to_string())?;
+        .ok_or_else(|| "conv1.weight: not in the file".to_string())?;
     let found: Vec<usize> = tensor.shape.to_vec();
     if found != single {
         return Err(format!(
