@@ -13,6 +13,7 @@
 use anyhow::{Context, Result, anyhow};
 use burn::module::Module;
 use monodepth_repro::backend::{autodiff_device, default_device};
+use monodepth_repro::data::split_files::SplitFiles;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::data::default_data_dir;
 use monodepth_repro::train::evaluate::{predict, run_metrics, test_set};
@@ -24,7 +25,11 @@ fn main() -> Result<()> {
     let row = std::env::args().nth(1).context("usage: bn_statistics ROW")?;
     let row = find_rows(std::slice::from_ref(&row))?.remove(0);
     let config = TrainConfig::resolve(&row, TrainProfile::Mini, DEFAULT_RUN_SEED)?;
-    let test = test_set(&default_data_dir(&config), &config)?;
+    let test = test_set(
+        &default_data_dir(&config),
+        &SplitFiles::of_root(&default_data_dir(&config)),
+        &config,
+    )?;
     let device = autodiff_device();
     let path = format!("runs/mini/{}/checkpoint/model.bpk", config.row);
     let model = Model::new(&config, &device)

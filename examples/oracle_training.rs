@@ -20,8 +20,9 @@ use burn::optim::{AdamConfig, GradientsParams};
 use monodepth_repro::backend::{autodiff_device, default_device};
 use monodepth_repro::data::layout::split_path;
 use monodepth_repro::data::loader::{
-    AugmentMode, FrameSet, KittiDataset, LoaderOptions, epoch_batches,
+    AugmentMode, FrameSet, ImageFormat, KittiDataset, LoaderOptions, epoch_batches,
 };
+use monodepth_repro::data::split_files::SplitFiles;
 use monodepth_repro::host::HostTensor;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::data::prepare_data;
@@ -52,9 +53,10 @@ fn main() -> Result<()> {
         TrainConfig::resolve(&row, TrainProfile::Mini, DEFAULT_RUN_SEED)?.with_steps(steps);
     let root = prepare_data(&config, None, true)?;
     let (width, height) = config.resolution;
-    let options = LoaderOptions { width, height, frames: FrameSet::Triplet };
+    let options =
+        LoaderOptions { width, height, frames: FrameSet::Triplet, images: ImageFormat::Png };
     let train = KittiDataset::open(&root, &split_path(&root, "train"), options)?;
-    let test = test_set(&root, &config)?;
+    let test = test_set(&root, &SplitFiles::of_root(&root), &config)?;
     let truth = GroundTruth::open(&root)?;
     let device = autodiff_device();
     let o = config.optimizer;

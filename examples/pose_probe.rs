@@ -22,7 +22,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 use monodepth_repro::backend::{autodiff_device, default_device};
 use monodepth_repro::data::layout::split_path;
 use monodepth_repro::data::loader::{
-    AugmentMode, FrameSet, KittiDataset, LoaderOptions, epoch_batches,
+    AugmentMode, FrameSet, ImageFormat, KittiDataset, LoaderOptions, epoch_batches,
 };
 use monodepth_repro::data::scene::build_scene;
 use monodepth_repro::data::spec::{DatasetSpec, SequenceSpec};
@@ -54,8 +54,12 @@ impl Probe {
             )?)?;
         let spec: DatasetSpec = serde_json::from_value(json["spec"].clone())?;
         let size = (spec.width as usize, spec.height as usize);
-        let options =
-            LoaderOptions { width: spec.width, height: spec.height, frames: FrameSet::Triplet };
+        let options = LoaderOptions {
+            width: spec.width,
+            height: spec.height,
+            frames: FrameSet::Triplet,
+            images: ImageFormat::Png,
+        };
         let train = KittiDataset::open(&root, &split_path(&root, "train"), options)?;
         Ok(Probe { spec, train, size })
     }

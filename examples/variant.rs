@@ -53,6 +53,7 @@ fn main() -> Result<()> {
     let dir = runs_dir.join(format!("mini-variant-{variant}")).join(&config.row);
     let options = RunOptions {
         data_dir: None,
+        splits: None,
         runs_dir,
         resume: true,
         force: false,

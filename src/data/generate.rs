@@ -71,7 +71,7 @@ fn write_frame(
     let folder = seq.folder();
     let side = Side::Left;
     write_atomic(
-        &layout::image_path(root, &folder, frame, side),
+        &layout::image_path(root, &folder, frame, side, layout::ImageFormat::Png),
         &encode_rgb_png(w, h, &rendered.rgb)?,
     )?;
     let dense: Vec<u16> = rendered.depth_gt.iter().map(|&d| quantise_depth(d)).collect();

@@ -19,6 +19,8 @@
 
 use std::path::{Path, PathBuf};
 
+use serde::{Deserialize, Serialize};
+
 /// Which camera of the stereo pair a split line names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Side {
@@ -46,6 +48,35 @@ impl Side {
     }
 }
 
+/// How the RGB frames are stored: KITTI raw ships PNG; monodepth2 advises converting them to
+/// JPEG (same names, `.jpg`).
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum ImageFormat {
+    /// `<frame>.png` (KITTI raw, the synthetic dataset).
+    #[default]
+    Png,
+    /// `<frame>.jpg` (monodepth2's converted KITTI).
+    Jpeg,
+}
+
+impl ImageFormat {
+    /// The file extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "png",
+            ImageFormat::Jpeg => "jpg",
+        }
+    }
+
+    /// Whether this is PNG (`config.json` then leaves the format out).
+    pub fn is_png(&self) -> bool {
+        *self == ImageFormat::Png
+    }
+}
+
 fn frame_name(frame: u32, ext: &str) -> String {
     format!("{frame:010}.{ext}")
 }
@@ -56,12 +87,18 @@ pub fn date_dir(root: &Path, folder: &str) -> PathBuf {
     root.join(date)
 }
 
-/// `image_0{2,3}/data/<frame>.png`.
-pub fn image_path(root: &Path, folder: &str, frame: u32, side: Side) -> PathBuf {
+/// `image_0{2,3}/data/<frame>.png` (or `.jpg`, as `format` says).
+pub fn image_path(
+    root: &Path,
+    folder: &str,
+    frame: u32,
+    side: Side,
+    format: ImageFormat,
+) -> PathBuf {
     root.join(folder)
         .join(format!("image_0{}", side.camera()))
         .join("data")
-        .join(frame_name(frame, "png"))
+        .join(frame_name(frame, format.extension()))
 }
 
 /// `velodyne_points/data/<frame>.bin`.

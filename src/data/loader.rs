@@ -26,6 +26,7 @@ use crate::data::kitti_format::{
     Calibration, DepthMap, generate_depth_map, read_depth_png, read_velodyne,
 };
 use crate::data::layout;
+pub use crate::data::layout::ImageFormat;
 use crate::data::resize::resize;
 use crate::data::splits::{SplitEntry, read_split};
 use crate::determinism::{rng, uniform_f64};
@@ -79,6 +80,8 @@ pub struct LoaderOptions {
     pub height: u32,
     /// Frames per sample.
     pub frames: FrameSet,
+    /// How the RGB frames are stored.
+    pub images: ImageFormat,
 }
 
 /// One loaded sample (host side). Frame vectors follow [`FrameSet::offsets`].
@@ -148,7 +151,9 @@ pub fn load_rgb(path: &Path, expected: (u32, u32)) -> Result<RgbImage> {
     let img = image::load_from_memory(&bytes).map_err(|e| {
         Error::parse(
             path,
-            format!("expected a readable PNG image: {e} (the file may be truncated or corrupt)"),
+            format!(
+                "expected a readable PNG or JPEG image: {e} (the file may be truncated or corrupt)"
+            ),
         )
     })?;
     let rgb = img.to_rgb8();
@@ -194,16 +199,35 @@ impl KittiDataset {
             }
             for &offset in options.frames.offsets() {
                 let frame = entry.frame as i64 + offset;
-                let path = (frame >= 0)
-                    .then(|| layout::image_path(root, &entry.folder, frame as u32, entry.side));
+                let path = (frame >= 0).then(|| {
+                    layout::image_path(
+                        root,
+                        &entry.folder,
+                        frame as u32,
+                        entry.side,
+                        options.images,
+                    )
+                });
                 if !path.as_ref().is_some_and(|p| p.is_file()) {
+                    let other = match options.images {
+                        ImageFormat::Png => ImageFormat::Jpeg,
+                        ImageFormat::Jpeg => ImageFormat::Png,
+                    };
+                    let hint = match &path {
+                        Some(p) if p.with_extension(other.extension()).is_file() => format!(
+                            " (a .{} file is there: pass --ext {})",
+                            other.extension(),
+                            other.extension()
+                        ),
+                        _ => String::new(),
+                    };
                     let shown = path
                         .map(|p| p.display().to_string())
                         .unwrap_or_else(|| "frame -1".to_string());
                     return Err(Error::invalid(
                         format!("{} line {}", split_file.display(), entry.line),
                         format!(
-                            "frame {} of {} needs frame {frame}, but {shown} does not exist",
+                            "frame {} of {} needs frame {frame}, but {shown} does not exist{hint}",
                             entry.frame, entry.folder
                         ),
                     ));
@@ -277,7 +301,13 @@ impl KittiDataset {
         let mut color_aug = Vec::new();
         for &offset in self.options.frames.offsets() {
             let frame = (entry.frame as i64 + offset) as u32;
-            let path = layout::image_path(&self.root, &entry.folder, frame, entry.side);
+            let path = layout::image_path(
+                &self.root,
+                &entry.folder,
+                frame,
+                entry.side,
+                self.options.images,
+            );
             let image = resize(&load_rgb(&path, size)?, self.options.width, self.options.height);
             let image = if augmentation.flip { image.flipped() } else { image };
             color_aug.push(match &augmentation.jitter {

@@ -43,6 +43,7 @@ pub mod resize;
 pub mod scene;
 pub mod shading;
 pub mod spec;
+pub mod split_files;
 pub mod splits;
 pub mod texture;
 pub mod truth;

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::data::layout::ImageFormat;
 use crate::data::profile::{DEFAULT_SEED, Profile};
 use crate::error::{Error, Result};
 use crate::experiment::{DepthEncoder, Representation, TableRow};
@@ -48,6 +49,9 @@ pub struct DataConfig {
     pub dataset_seed: u64,
     /// Stored RGB resolution `(width, height)` of the synthetic preset.
     pub stored_resolution: (u32, u32),
+    /// How the RGB frames are stored (`--ext`; PNG unless a user converted KITTI to JPEG).
+    #[serde(default, skip_serializing_if = "ImageFormat::is_png")]
+    pub image_format: ImageFormat,
 }
 
 /// Adam and the learning-rate schedule (DIFFERENCE(adam-schedule)).
@@ -147,6 +151,38 @@ impl TrainingSignal {
     }
 }
 
+/// A state-dict file a network starts from ([`crate::train::pretrained`]): the path as the
+/// user gave it and the sha256 of its bytes, checked again when the weights are loaded.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WeightsFile {
+    /// The path given on the command line.
+    pub file: String,
+    /// sha256 of the file's bytes (lower-case hex).
+    pub sha256: String,
+}
+
+/// Where the depth encoder's weights start (the depth decoder always starts from the seed).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum EncoderInit {
+    /// The seeded random initialisation of [`crate::train::model::Model::new`] (every paper
+    /// row on the mini profile: no ImageNet weights can be downloaded here).
+    #[default]
+    Seeded,
+    /// ImageNet weights from a user's file (torchvision or efficientnet_pytorch layout), as
+    /// the paper's encoders start.
+    Pretrained(WeightsFile),
+}
+
+impl EncoderInit {
+    /// Whether this is the seeded start (`config.json` then leaves it out, as before
+    /// pretrained weights could be given).
+    pub fn is_seeded(&self) -> bool {
+        *self == EncoderInit::Seeded
+    }
+}
+
 /// Where the pose net's weights start.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
@@ -162,6 +198,10 @@ pub enum PoseInit {
         /// Its optimiser steps.
         steps: u64,
     },
+    /// The pose encoder from a user's ImageNet ResNet-18 state dict (its 6-channel first
+    /// convolution built from the 3-channel one, monodepth2's way), the pose decoder from
+    /// the seed.
+    Pretrained(WeightsFile),
 }
 
 /// The complete configuration of one run. Written as `config.json` in the layout of
@@ -192,6 +232,8 @@ pub struct TrainConfig {
     pub depth_pngs: usize,
     /// The depth encoder.
     pub encoder: EncoderKind,
+    /// Where the depth encoder's weights start.
+    pub encoder_init: EncoderInit,
     /// Batch norm momentum of an EfficientNet encoder when it is not efficientnet_pytorch's
     /// 0.01: 0.1 on the mini profile (DIFFERENCE(efficientnet-bn-momentum-mini)); absent
     /// otherwise, and for ResNets (whose batch norms use PyTorch's 0.1 on every profile).
@@ -244,31 +286,31 @@ impl TrainConfig {
                     synthetic: Some(Profile::Smoke),
                     dataset_seed: DEFAULT_SEED,
                     stored_resolution: (64, 64),
+                    image_format: ImageFormat::Png,
                 };
-                ((64, 64), 2, TrainConfig::resolve_steps(profile), 2, data)
+                let (resolution, batch_size) = TrainConfig::profile_input(profile);
+                (resolution, batch_size, TrainConfig::resolve_steps(profile), 2, data)
             }
             TrainProfile::Mini => {
                 let data = DataConfig {
                     synthetic: Some(Profile::Mini),
                     dataset_seed: DEFAULT_SEED,
                     stored_resolution: Profile::Mini.default_resolution(),
+                    image_format: ImageFormat::Png,
                 };
-                (
-                    Profile::Mini.default_resolution(),
-                    4,
-                    TrainConfig::resolve_steps(profile),
-                    20,
-                    data,
-                )
+                let (resolution, batch_size) = TrainConfig::profile_input(profile);
+                (resolution, batch_size, TrainConfig::resolve_steps(profile), 20, data)
             }
             TrainProfile::Full => {
                 let data = DataConfig {
                     synthetic: None,
                     dataset_seed: DEFAULT_SEED,
                     stored_resolution: (1242, 375),
+                    image_format: ImageFormat::Png,
                 };
                 // monodepth2: 39,810 // 12 = 3,317 steps per epoch, 20 epochs.
-                ((640, 192), 12, TrainConfig::resolve_steps(profile), 1000, data)
+                let (resolution, batch_size) = TrainConfig::profile_input(profile);
+                (resolution, batch_size, TrainConfig::resolve_steps(profile), 1000, data)
             }
         };
         let lr_drop_step = match profile {
@@ -288,6 +330,7 @@ impl TrainConfig {
             eval_batch_size: 4,
             depth_pngs: 3,
             encoder: encoder_kind(s.depth_encoder),
+            encoder_init: EncoderInit::Seeded,
             efficientnet_bn_momentum: match (profile, encoder_kind(s.depth_encoder).config()) {
                 (TrainProfile::Mini, EncoderConfig::EfficientNet(_)) => {
                     Some(MINI_EFFICIENTNET_BN_MOMENTUM)
@@ -342,10 +385,34 @@ impl TrainConfig {
 
     /// The folder under `runs/` (and `results/`) of this run: see [`group_name`], with
     /// `-exact-poses` or `-supervised` for an oracle.
+    /// A run of another resolution or batch size than the profile's adds `-<W>x<H>` or
+    /// `-b<N>`, and one that starts from ImageNet weights `-pretrained`, before the oracle's
+    /// suffix (`full-pretrained`, `full-128x64-b2-pretrained`).
     pub fn run_group(&self) -> String {
         let standard = TrainConfig::resolve_steps(self.profile);
-        group_name(self.profile, Some(self.steps).filter(|&s| s != standard), self.seed)
-            + &signal_suffix(self.signal)
+        let mut group =
+            group_name(self.profile, Some(self.steps).filter(|&s| s != standard), self.seed);
+        let (resolution, batch_size) = TrainConfig::profile_input(self.profile);
+        if self.resolution != resolution {
+            group += &format!("-{}x{}", self.resolution.0, self.resolution.1);
+        }
+        if self.batch_size != batch_size {
+            group += &format!("-b{}", self.batch_size);
+        }
+        if !self.encoder_init.is_seeded() || matches!(self.pose_init, PoseInit::Pretrained(_)) {
+            group += "-pretrained";
+        }
+        group + &signal_suffix(self.signal)
+    }
+
+    /// The training resolution `(width, height)` and batch size of `profile`: smoke 64x64
+    /// and 2, mini the mini dataset's 224x64 and 4, full the paper's 640x192 and 12.
+    pub fn profile_input(profile: TrainProfile) -> ((u32, u32), usize) {
+        match profile {
+            TrainProfile::Smoke => ((64, 64), 2),
+            TrainProfile::Mini => (Profile::Mini.default_resolution(), 4),
+            TrainProfile::Full => ((640, 192), 12),
+        }
     }
 
     /// The number of steps of `profile` (smoke 2, mini [`MINI_STEPS`], full 20 epochs).

@@ -10,8 +10,8 @@ use crate::experiment::{DepthEncoder, ExperimentRow, Representation};
 use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
 use crate::ops::geometry::CornerAlignment;
 use crate::train::config::{
-    DataConfig, MotionConfig, OCCLUDED_PENALTY, OptimizerConfig, PoseInit, TrainConfig,
-    TrainProfile, TrainingSignal, UncertaintyConfig, encoder_kind,
+    DataConfig, EncoderInit, MotionConfig, OCCLUDED_PENALTY, OptimizerConfig, PoseInit,
+    TrainConfig, TrainProfile, TrainingSignal, UncertaintyConfig, encoder_kind,
 };
 use crate::train::plan::{
     AutoMasking, BrightnessTerm, DEFAULT_DEPTH_RANGE, DepthRange, DepthRepresentation, LossPlan,
@@ -71,6 +71,8 @@ pub struct ConfigFile {
     eval_batch_size: usize,
     depth_pngs: usize,
     encoder: EncoderKind,
+    #[serde(default, skip_serializing_if = "EncoderInit::is_seeded")]
+    encoder_init: EncoderInit,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     efficientnet_bn_momentum: Option<f64>,
     depth_head: DepthHead,
@@ -171,6 +173,7 @@ impl From<TrainConfig> for ConfigFile {
             eval_batch_size: c.eval_batch_size,
             depth_pngs: c.depth_pngs,
             encoder: c.encoder,
+            encoder_init: c.encoder_init,
             efficientnet_bn_momentum: c.efficientnet_bn_momentum,
             pose_init: c.pose_init,
             optimizer: c.optimizer,
@@ -293,6 +296,7 @@ impl TryFrom<ConfigFile> for TrainConfig {
             eval_batch_size: f.eval_batch_size,
             depth_pngs: f.depth_pngs,
             encoder: f.encoder,
+            encoder_init: f.encoder_init,
             efficientnet_bn_momentum: f.efficientnet_bn_momentum,
             pose_init: f.pose_init,
             optimizer: f.optimizer,

@@ -10,6 +10,8 @@ use std::path::Path;
 use burn::tensor::Device;
 
 use crate::data::loader::KittiDataset;
+use crate::data::spec::Split;
+use crate::data::split_files::SplitFiles;
 use crate::diagnostics::{BOUND_TOLERANCE, Saturation, saturation};
 use crate::error::{Error, Result};
 use crate::train::config::TrainConfig;
@@ -45,8 +47,12 @@ pub const CURVE_HEADER: &str =
 ///
 /// # Errors
 /// If the split file or a frame is missing.
-pub fn validation_set(root: &Path, config: &TrainConfig) -> Result<KittiDataset> {
-    split_set(root, config, "val")
+pub fn validation_set(
+    root: &Path,
+    splits: &SplitFiles,
+    config: &TrainConfig,
+) -> Result<KittiDataset> {
+    split_set(root, splits, config, Split::Val)
 }
 
 /// The saturation of a set of predictions against the run's representation.

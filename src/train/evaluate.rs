@@ -8,9 +8,10 @@ use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
 use crate::data::kitti_format::encode_rgb_png;
-use crate::data::layout::split_path;
 use crate::data::loader::{AugmentMode, FrameSet, GroundTruthSource, KittiDataset, LoaderOptions};
 use crate::data::preview::colour_map;
+use crate::data::spec::Split;
+use crate::data::split_files::SplitFiles;
 use crate::determinism::checksum_f32;
 use crate::error::Result;
 use crate::eval::{EvalConfig, evaluate};
@@ -65,17 +66,21 @@ impl Predictions {
     }
 }
 
-/// The target frames of split `name` (`test`, `val`) of the run's data at the training
-/// resolution.
+/// The target frames of `split` (test, val) of the run's data at the training resolution.
 ///
 /// # Errors
 /// If the split or a frame is missing.
-pub fn split_set(root: &Path, config: &TrainConfig, name: &str) -> Result<KittiDataset> {
+pub fn split_set(
+    root: &Path,
+    splits: &SplitFiles,
+    config: &TrainConfig,
+    split: Split,
+) -> Result<KittiDataset> {
     let (width, height) = config.resolution;
     KittiDataset::open(
         root,
-        &split_path(root, name),
-        LoaderOptions { width, height, frames: FrameSet::Target },
+        splits.get(split),
+        LoaderOptions { width, height, frames: FrameSet::Target, images: config.data.image_format },
     )
 }
 
@@ -83,8 +88,8 @@ pub fn split_set(root: &Path, config: &TrainConfig, name: &str) -> Result<KittiD
 ///
 /// # Errors
 /// If the split or a frame is missing.
-pub fn test_set(root: &Path, config: &TrainConfig) -> Result<KittiDataset> {
-    split_set(root, config, "test")
+pub fn test_set(root: &Path, splits: &SplitFiles, config: &TrainConfig) -> Result<KittiDataset> {
+    split_set(root, splits, config, Split::Test)
 }
 
 /// Predicts every test image with `model` (put in validation mode by the caller).

@@ -5,6 +5,8 @@
 //! |---|---|
 //! | [`rows`] | the paper's rows, embedded from `fixtures/experiments/` |
 //! | [`config`] | a row's resolved configuration under a profile (smoke, mini, full) |
+//! | [`choices`] | what a command line adds to it: steps, oracle, input size, weights, image format |
+//! | [`pretrained`] | ImageNet weights from a user's file for the depth and pose encoders |
 //! | [`model`] | depth encoder + decoder, pose net, motion net as one module |
 //! | [`oracle`] | ground-truth poses and depth of a synthetic batch (the diagnostic oracle) |
 //! | [`plan`] | a row's loss resolved into one typed value per paper axis |
@@ -32,6 +34,7 @@
 //! dimension (see `docs/burn-notes.md`).
 
 pub mod checkpoint;
+pub mod choices;
 pub mod config;
 pub mod config_file;
 pub mod curve;
@@ -43,6 +46,7 @@ pub mod model;
 pub mod oracle;
 pub mod plan;
 pub mod prerequisites;
+pub mod pretrained;
 pub mod reference;
 pub mod reproduce;
 pub mod rows;

@@ -3,9 +3,14 @@
 
 use std::path::PathBuf;
 
+use crate::data::layout::ImageFormat;
+use crate::data::split_files::SplitFiles;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
-use crate::train::config::{DEFAULT_RUN_SEED, TrainConfig, TrainProfile, TrainingSignal};
+use crate::train::choices::RunChoices;
+use crate::train::config::{
+    DEFAULT_RUN_SEED, TrainConfig, TrainProfile, TrainingSignal, WeightsFile,
+};
 use crate::train::prerequisites::run_row;
 use crate::train::rows::{find_rows, table_rows};
 use crate::train::run::{
@@ -48,6 +53,40 @@ pub struct ReproduceOptions {
     /// Train the rows from this signal: the paper's self-supervision, or an oracle reference
     /// point (runs go to runs/<group>-exact-poses/ or runs/<group>-supervised/).
     pub signal: TrainingSignal,
+    /// The split files (`--split`: a folder in our or monodepth2's layout, or
+    /// `TRAIN,VAL,TEST`); default the data root's `splits/`.
+    pub split: Option<String>,
+    /// How the RGB frames are stored (`--ext png|jpg`).
+    pub image_format: ImageFormat,
+    /// Training resolution instead of the profile's.
+    pub resolution: Option<(u32, u32)>,
+    /// Samples per step instead of the profile's.
+    pub batch_size: Option<usize>,
+    /// ImageNet weights of the depth encoder (a torchvision or efficientnet_pytorch state
+    /// dict, `.pth` or `.safetensors`).
+    pub encoder_weights: Option<PathBuf>,
+    /// ImageNet weights of the pose encoder (a torchvision ResNet-18 state dict); default
+    /// `encoder_weights` for a ResNet-18 depth encoder.
+    pub pose_encoder_weights: Option<PathBuf>,
+}
+
+impl ReproduceOptions {
+    /// The command line's [`RunChoices`], with the sha256 of each weights file.
+    ///
+    /// # Errors
+    /// A weights file that cannot be read.
+    pub fn choices(&self) -> Result<RunChoices> {
+        let read = |path: &Option<PathBuf>| path.as_deref().map(WeightsFile::read).transpose();
+        Ok(RunChoices {
+            steps: self.steps,
+            signal: self.signal,
+            resolution: self.resolution,
+            batch_size: self.batch_size,
+            encoder_weights: read(&self.encoder_weights)?,
+            pose_encoder_weights: read(&self.pose_encoder_weights)?,
+            image_format: self.image_format,
+        })
+    }
 }
 
 /// Resolves the rows a `reproduce` invocation names.
@@ -92,8 +131,10 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
         ));
     }
     let rows = selected_rows(args)?;
+    let choices = args.choices()?;
     let options = RunOptions {
         data_dir: args.data.clone(),
+        splits: args.split.as_deref().map(SplitFiles::from_arg).transpose()?,
         runs_dir: args.runs.clone(),
         resume: args.resume,
         force: args.force,
@@ -108,11 +149,7 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
     let mut diverged = Vec::new();
     let mut stale = Vec::new();
     for (i, row) in rows.iter().enumerate() {
-        let mut config =
-            TrainConfig::resolve(row, args.profile, args.seed)?.with_signal(args.signal);
-        if let Some(steps) = args.steps {
-            config = config.with_steps(steps);
-        }
+        let config = choices.apply(TrainConfig::resolve(row, args.profile, args.seed)?)?;
         let dir = run_dir(&args.runs, &config);
         let run = RunDir::new(&dir);
         let ended = run.ended();
@@ -280,6 +317,26 @@ fn job_command(args: &ReproduceOptions, row: &str, seed: u64, flag: &str) -> Str
     }
     if let Some(data) = &args.data {
         command += &format!(" --data {}", shell_word(&data.display().to_string()));
+    }
+    if let Some(split) = &args.split {
+        command += &format!(" --split {}", shell_word(split));
+    }
+    if !args.image_format.is_png() {
+        command += &format!(" --ext {}", args.image_format.extension());
+    }
+    if let Some((width, height)) = args.resolution {
+        command += &format!(" --resolution {width}x{height}");
+    }
+    if let Some(batch_size) = args.batch_size {
+        command += &format!(" --batch-size {batch_size}");
+    }
+    for (flag, path) in [
+        ("--encoder-weights", &args.encoder_weights),
+        ("--pose-encoder-weights", &args.pose_encoder_weights),
+    ] {
+        if let Some(path) = path {
+            command += &format!(" {flag} {}", shell_word(&path.display().to_string()));
+        }
     }
     if args.runs != std::path::Path::new("runs") {
         command += &format!(" --runs {}", shell_word(&args.runs.display().to_string()));

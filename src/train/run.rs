@@ -25,13 +25,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::backend::{autodiff_device, default_device};
 use crate::data::io::write_atomic;
-use crate::data::layout::split_path;
 use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions, epoch_batches};
+use crate::data::split_files::SplitFiles;
 use crate::determinism::checksum_bytes;
 use crate::diagnostics::{DepthBounds, Saturation};
 use crate::error::{Error, Result};
 use crate::ops::metrics::DepthErrors;
 use crate::train::checkpoint::{self, LossRow, RunState};
+use crate::train::choices::RunChoices;
 use crate::train::config::TrainConfig;
 use crate::train::curve::{
     CurvePoint, curve_csv, curve_point, parse_curve_csv, predictions_saturation, validation_set,
@@ -52,6 +53,8 @@ pub use crate::train::run_dir::RunChecksums;
 pub struct RunOptions {
     /// The data root; `None`: `data/<preset>-<W>x<H>` under the current directory.
     pub data_dir: Option<PathBuf>,
+    /// The split files; `None`: the data root's `splits/{train,val,test}_files.txt`.
+    pub splits: Option<SplitFiles>,
     /// Where `<profile>/<row>/` is written.
     pub runs_dir: PathBuf,
     /// Continue from the run directory's last checkpoint.
@@ -148,6 +151,7 @@ impl Curve {
         config: &TrainConfig,
         options: &RunOptions,
         root: &Path,
+        splits: &SplitFiles,
         run: &RunDir,
         next_step: u64,
     ) -> Result<Curve> {
@@ -155,7 +159,7 @@ impl Curve {
         let LearningCurve::Every(every) = options.curve else {
             return Ok(Curve { due: None, points: Vec::new(), path });
         };
-        let validation = validation_set(root, config)?;
+        let validation = validation_set(root, splits, config)?;
         let points = if next_step > 0 && path.is_file() {
             let text = String::from_utf8_lossy(&crate::data::io::read(&path)?).into_owned();
             let mut points = parse_curve_csv(&path, &text)?;
@@ -237,12 +241,18 @@ pub fn run_row_in(
     check_run_dir(&dir, config, options)?;
     let root = prepare_data(config, options.data_dir.as_deref(), options.progress)?;
     let (width, height) = config.resolution;
+    let splits = options.splits.clone().unwrap_or_else(|| SplitFiles::of_root(&root));
     let train = KittiDataset::open(
         &root,
-        &split_path(&root, "train"),
-        LoaderOptions { width, height, frames: FrameSet::Triplet },
+        &splits.train,
+        LoaderOptions {
+            width,
+            height,
+            frames: FrameSet::Triplet,
+            images: config.data.image_format,
+        },
     )?;
-    let test = test_set(&root, config)?;
+    let test = test_set(&root, &splits, config)?;
     let batches_per_epoch = train.len() / config.batch_size;
     if batches_per_epoch == 0 {
         return Err(Error::invalid(
@@ -268,7 +278,7 @@ pub fn run_row_in(
         ),
     };
     start_run_dir(&dir, config, options)?;
-    let mut curve = Curve::start(config, options, &root, &run, state.next_step)?;
+    let mut curve = Curve::start(config, options, &root, &splits, &run, state.next_step)?;
     curve.evaluate_due(&model, config, state.next_step)?;
     let names = Supervision::term_names(config);
     let bar = progress_bar(config, state.next_step, options.progress);
@@ -384,37 +394,18 @@ pub fn stored_config_is(dir: &Path, config: &TrainConfig) -> Result<bool> {
 /// If `config.json` cannot be read.
 pub fn run_is_current(dir: &Path) -> Result<bool> {
     let path = RunDir::new(dir).config();
-    let Ok(stored) = serde_json::from_slice::<serde_json::Value>(&crate::data::io::read(&path)?)
-    else {
+    // A config.json of another code version may not even parse: then it is not current.
+    let Ok(stored) = serde_json::from_slice::<TrainConfig>(&crate::data::io::read(&path)?) else {
         return Ok(false);
     };
-    let field = |name: &str| stored.get(name).cloned();
-    let (Some(row), Some(profile), Some(seed), Some(steps)) =
-        (field("row"), field("profile"), field("seed"), field("steps"))
-    else {
+    let Ok(mut rows) = crate::train::rows::find_rows(std::slice::from_ref(&stored.row)) else {
         return Ok(false);
     };
-    let (Ok(row), Ok(profile), Ok(seed), Ok(steps)) = (
-        serde_json::from_value::<String>(row),
-        serde_json::from_value::<crate::train::TrainProfile>(profile),
-        serde_json::from_value::<u64>(seed),
-        serde_json::from_value::<u64>(steps),
-    ) else {
+    let config = TrainConfig::resolve(&rows.remove(0), stored.profile, stored.seed)?;
+    let Ok(config) = RunChoices::of(&stored).apply(config) else {
         return Ok(false);
     };
-    let Ok(mut rows) = crate::train::rows::find_rows(&[row]) else {
-        return Ok(false);
-    };
-    let signal = match stored.get("signal").cloned() {
-        None => crate::train::config::TrainingSignal::SelfSupervised,
-        Some(value) => match serde_json::from_value(value) {
-            Ok(signal) => signal,
-            Err(_) => return Ok(false),
-        },
-    };
-    let config = TrainConfig::resolve(&rows.remove(0), profile, seed)?;
-    let config = if config.steps == steps { config } else { config.with_steps(steps) };
-    stored_config_is(dir, &config.with_signal(signal))
+    stored_config_is(dir, &config)
 }
 
 /// Refuses to overwrite a run (without `--force`) and checks that a resumed run's

@@ -27,6 +27,7 @@ use crate::nn::pose::{PoseDecoder, PoseNet};
 use crate::train::checkpoint;
 use crate::train::config::{PoseInit, TrainConfig};
 use crate::train::model::Model;
+use crate::train::pretrained::load_pretrained;
 use crate::train::rows::find_rows;
 use crate::train::run_dir::{RunChecksums, RunDir};
 
@@ -104,8 +105,9 @@ pub enum StartingPoint {
     PoseWarmUp(Box<FinishedWarmup>),
 }
 
-/// The networks of `config` at step 0: [`Model::new`], with the warm-up's pose net in place
-/// of the seeded one when the row starts from one. A brightness head, which the warm-up row
+/// The networks of `config` at step 0: [`Model::new`], with the encoders a user's ImageNet
+/// weights start loaded ([`load_pretrained`]) and the warm-up's pose net in place of the
+/// seeded one when the row starts from one. A brightness head, which the warm-up row
 /// has not, keeps its own start (a = 1, b = 0).
 ///
 /// # Errors
@@ -117,7 +119,7 @@ pub fn initial_model(
     start: &StartingPoint,
     device: &Device,
 ) -> Result<Model> {
-    let mut model = Model::new(config, device);
+    let mut model = load_pretrained(Model::new(config, device), config)?;
     let finished = match (warmup_config(config)?, start) {
         (None, StartingPoint::Seeded) => return Ok(model),
         (Some(warmup), StartingPoint::PoseWarmUp(finished)) if finished.config == warmup => {

@@ -1,5 +1,7 @@
 //! Helpers shared by the test modules.
 
+pub mod state_dict;
+
 use std::path::PathBuf;
 
 use burn::tensor::{Device, Tensor, TensorData};

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use monodepth_repro::data::generate::generate;
 use monodepth_repro::data::io::{temporary_path, write_atomic};
 use monodepth_repro::data::loader::{
-    AugmentMode, FrameSet, GroundTruthSource, KittiDataset, LoaderOptions,
+    AugmentMode, FrameSet, GroundTruthSource, ImageFormat, KittiDataset, LoaderOptions,
 };
 use monodepth_repro::data::profile::Profile;
 
@@ -28,7 +28,8 @@ fn image(root: &Path, frame: u32) -> PathBuf {
 }
 
 fn open(root: &Path) -> monodepth_repro::Result<KittiDataset> {
-    let options = LoaderOptions { width: 12, height: 4, frames: FrameSet::Triplet };
+    let options =
+        LoaderOptions { width: 12, height: 4, frames: FrameSet::Triplet, images: ImageFormat::Png };
     KittiDataset::open(root, &root.join("splits/train_files.txt"), options)
 }
 

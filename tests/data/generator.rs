@@ -75,7 +75,8 @@ fn a_frame_is_a_pure_function_of_seed_drive_and_frame() {
     assert_eq!(a.rgb, b.rgb);
     assert_eq!(a.depth_gt, b.depth_gt);
     // And it is what the dataset holds.
-    let path = layout::image_path(&smoke().root, &seq.folder(), 5, Side::Left);
+    let path =
+        layout::image_path(&smoke().root, &seq.folder(), 5, Side::Left, layout::ImageFormat::Png);
     let img = image::open(path).unwrap().to_rgb8();
     let flat: Vec<u8> = a.rgb.iter().flatten().copied().collect();
     assert_eq!(img.as_raw(), &flat);
@@ -262,9 +263,15 @@ fn smoke_summary_snapshot() {
     let mut drives = Vec::new();
     for seq in &spec.sequences {
         let folder = seq.folder();
-        let rgb = image::open(layout::image_path(&report.root, &folder, 3, Side::Left))
-            .unwrap()
-            .to_rgb8();
+        let rgb = image::open(layout::image_path(
+            &report.root,
+            &folder,
+            3,
+            Side::Left,
+            layout::ImageFormat::Png,
+        ))
+        .unwrap()
+        .to_rgb8();
         let mean: Vec<f64> = (0..3)
             .map(|c| {
                 round(

@@ -3,8 +3,8 @@
 use monodepth_repro::backend::default_device;
 use monodepth_repro::data::layout::split_path;
 use monodepth_repro::data::loader::{
-    AugmentMode, FrameSet, GroundTruthSource, KittiDataset, LoaderOptions, epoch_batches,
-    epoch_order,
+    AugmentMode, FrameSet, GroundTruthSource, ImageFormat, KittiDataset, LoaderOptions,
+    epoch_batches, epoch_order,
 };
 use monodepth_repro::determinism::tensor_checksum;
 
@@ -12,7 +12,12 @@ use super::{fixture, smoke};
 
 fn smoke_train() -> KittiDataset {
     let root = &smoke().root;
-    let options = LoaderOptions { width: 96, height: 32, frames: FrameSet::Triplet };
+    let options = LoaderOptions {
+        width: 96,
+        height: 32,
+        frames: FrameSet::Triplet,
+        images: ImageFormat::Png,
+    };
     KittiDataset::open(root, &split_path(root, "train"), options).unwrap()
 }
 
@@ -67,7 +72,8 @@ fn augmentation_is_shared_by_frames_and_losses_see_unjittered_colour() {
 #[test]
 fn fixture_loads_resizes_and_gives_velodyne_ground_truth() {
     let root = fixture();
-    let options = LoaderOptions { width: 12, height: 4, frames: FrameSet::Triplet };
+    let options =
+        LoaderOptions { width: 12, height: 4, frames: FrameSet::Triplet, images: ImageFormat::Png };
     let data = KittiDataset::open(&root, &root.join("splits/train_files.txt"), options).unwrap();
     assert_eq!(data.len(), 2);
     let s = data.sample(0, 0, 0, AugmentMode::Off).unwrap();
@@ -83,7 +89,7 @@ fn fixture_loads_resizes_and_gives_velodyne_ground_truth() {
     let test = KittiDataset::open(
         &root,
         &root.join("splits/test_files.txt"),
-        LoaderOptions { width: 24, height: 8, frames: FrameSet::Target },
+        LoaderOptions { width: 24, height: 8, frames: FrameSet::Target, images: ImageFormat::Png },
     )
     .unwrap();
     assert_eq!(test.sample(0, 0, 0, AugmentMode::Off).unwrap().color.len(), 1);
@@ -93,7 +99,8 @@ fn fixture_loads_resizes_and_gives_velodyne_ground_truth() {
 #[test]
 fn synthetic_ground_truth_sources_agree() {
     let root = &smoke().root;
-    let options = LoaderOptions { width: 96, height: 32, frames: FrameSet::Target };
+    let options =
+        LoaderOptions { width: 96, height: 32, frames: FrameSet::Target, images: ImageFormat::Png };
     let test = KittiDataset::open(root, &split_path(root, "test"), options).unwrap();
     let sparse = test.ground_truth(0, GroundTruthSource::DepthPng).unwrap();
     let velo = test.ground_truth(0, GroundTruthSource::Velodyne).unwrap();

@@ -82,3 +82,37 @@ fn mini_profile_has_the_promised_sizes() {
     assert!(sizes[&Split::Val] >= 100, "{sizes:?}");
     assert!(Profile::Mini.spec(1, Some((100, 64))).is_err());
 }
+
+#[test]
+fn split_argument_accepts_our_folder_monodepth2_splits_and_three_files() {
+    use monodepth_repro::data::split_files::SplitFiles;
+    let dir = tempfile::tempdir().unwrap();
+    let touch = |rel: &str| {
+        let path = dir.path().join(rel);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, "").unwrap();
+        path
+    };
+    // monodepth2's splits/ folder: eigen_zhou for training and validation, eigen for the test.
+    let (train, val) =
+        (touch("splits/eigen_zhou/train_files.txt"), touch("splits/eigen_zhou/val_files.txt"));
+    let test = touch("splits/eigen/test_files.txt");
+    let expected = SplitFiles { train: train.clone(), val: val.clone(), test: test.clone() };
+    let arg = |rel: &str| dir.path().join(rel).display().to_string();
+    assert_eq!(SplitFiles::from_arg(&arg("splits")).unwrap(), expected);
+    // Its eigen_zhou folder alone: the test list from the sibling eigen/.
+    assert_eq!(SplitFiles::from_arg(&arg("splits/eigen_zhou")).unwrap(), expected);
+    // Our layout: all three in one folder.
+    let ours = SplitFiles::of_root(&dir.path().join("root"));
+    touch("root/splits/train_files.txt");
+    assert_eq!(SplitFiles::from_arg(&arg("root/splits")).unwrap(), ours);
+    assert_eq!(ours.test, split_path(&dir.path().join("root"), "test"));
+    // Three files.
+    let files = format!("{},{},{}", train.display(), val.display(), test.display());
+    assert_eq!(SplitFiles::from_arg(&files).unwrap(), expected);
+    // Neither: the error names the folder and what was looked for.
+    let error = SplitFiles::from_arg(&arg("nowhere")).unwrap_err().to_string();
+    assert!(error.contains("nowhere") && error.contains("eigen_zhou/train_files.txt"), "{error}");
+    let error = SplitFiles::from_arg("a,b").unwrap_err().to_string();
+    assert!(error.contains("TRAIN,VAL,TEST") && error.contains("2 comma-separated"), "{error}");
+}

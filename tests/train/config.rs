@@ -28,7 +28,7 @@ fn each_mini_row_warms_up_with_min_reprojection_without_auto_masking_in_its_dept
             TrainConfig::resolve(&super::row(id), TrainProfile::Mini, DEFAULT_RUN_SEED).unwrap();
         match config.pose_init {
             PoseInit::WarmUp { row, steps } => (row, steps),
-            PoseInit::Scratch => panic!("mini row {id} starts its pose net from scratch"),
+            other => panic!("mini row {id} starts its pose net from {other:?}"),
         }
     };
     // Plain disparity (depth >= 1) has its own warm-up; the other representations share S1's.
@@ -174,4 +174,43 @@ fn config_json_whose_switches_and_constants_disagree_is_refused() {
     assert!(e.contains("depth_encoder") && e.contains("ResNet18"), "{e}");
     let e = refused(&|v| v["settings"]["representation"] = "scaled_disparity".into());
     assert!(e.contains("depth_clamp"), "{e}");
+}
+
+#[test]
+fn command_line_choices_enter_the_config_and_its_group() {
+    use monodepth_repro::train::choices::RunChoices;
+    use monodepth_repro::train::config::{EncoderInit, WeightsFile};
+    let resolve = |id: &str| {
+        TrainConfig::resolve(&super::row(id), TrainProfile::Full, DEFAULT_RUN_SEED).unwrap()
+    };
+    let weights = WeightsFile { file: "r18.pth".into(), sha256: "ab".into() };
+    let choices = RunChoices {
+        resolution: Some((128, 64)),
+        batch_size: Some(2),
+        encoder_weights: Some(weights.clone()),
+        ..RunChoices::default()
+    };
+    let config = choices.apply(resolve("M3")).unwrap();
+    assert_eq!((config.resolution, config.batch_size), ((128, 64), 2));
+    assert_eq!(config.encoder_init, EncoderInit::Pretrained(weights.clone()));
+    assert_eq!(config.pose_init, PoseInit::Pretrained(weights.clone()), "ResNet-18: the same file");
+    assert_eq!(config.run_group(), "full-128x64-b2-pretrained");
+    assert_eq!(RunChoices::of(&config).apply(resolve("M3")).unwrap(), config);
+    // The profile's own input and no weights: the plain group, the paper's config unchanged.
+    assert_eq!(RunChoices::default().apply(resolve("M3")).unwrap(), resolve("M3"));
+    assert_eq!(resolve("M3").run_group(), "full");
+    // A ResNet-50 depth encoder needs the pose encoder's ResNet-18 file named.
+    let error = choices.apply(resolve("ResNet-50")).unwrap_err().to_string();
+    assert!(error.contains("--pose-encoder-weights") && error.contains("ResNet-50"), "{error}");
+    let pose = WeightsFile { file: "r18.pth".into(), sha256: "cd".into() };
+    let both = RunChoices { pose_encoder_weights: Some(pose.clone()), ..choices.clone() };
+    assert_eq!(both.apply(resolve("ResNet-50")).unwrap().pose_init, PoseInit::Pretrained(pose));
+    for (bad, what) in [
+        (RunChoices { resolution: Some((100, 64)), ..RunChoices::default() }, "100x64"),
+        (RunChoices { resolution: Some((32, 64)), ..RunChoices::default() }, "32x64"),
+        (RunChoices { batch_size: Some(0), ..RunChoices::default() }, "found 0"),
+    ] {
+        let error = bad.apply(resolve("M3")).unwrap_err().to_string();
+        assert!(error.contains(what), "{error}");
+    }
 }

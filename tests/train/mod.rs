@@ -8,6 +8,7 @@ mod config;
 mod curve;
 mod determinism;
 mod figures;
+mod kitti_recipe;
 mod loss_axes;
 mod oracle;
 mod plan;
@@ -61,6 +62,7 @@ pub fn row(id: &str) -> TableRow {
 pub fn options(runs: &Path, checkpoints: Checkpoints) -> RunOptions {
     RunOptions {
         data_dir: Some(smoke_root()),
+        splits: None,
         runs_dir: runs.to_path_buf(),
         resume: false,
         force: false,

@@ -5,7 +5,9 @@
 use monodepth_repro::backend::autodiff_device;
 use monodepth_repro::data::augment::draw_augmentation;
 use monodepth_repro::data::layout::split_path;
-use monodepth_repro::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
+use monodepth_repro::data::loader::{
+    AugmentMode, FrameSet, ImageFormat, KittiDataset, LoaderOptions,
+};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::loss::{LossInputs, loss};
 use monodepth_repro::train::model::Model;
@@ -20,7 +22,8 @@ fn exact_poses_and_depth_explain_flipped_and_unflipped_samples() {
     let root = smoke_root();
     let config = TrainConfig::resolve(&row("S2"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
     let (width, height) = config.resolution;
-    let options = LoaderOptions { width, height, frames: FrameSet::Triplet };
+    let options =
+        LoaderOptions { width, height, frames: FrameSet::Triplet, images: ImageFormat::Png };
     let train = KittiDataset::open(&root, &split_path(&root, "train"), options).unwrap();
     let truth = GroundTruth::open(&root).unwrap();
     let device = autodiff_device();

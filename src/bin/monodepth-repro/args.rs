@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use monodepth_repro::data::commands::{DataCommand, DatasetOptions};
+use monodepth_repro::data::layout::ImageFormat;
 use monodepth_repro::data::profile::{DEFAULT_SEED, Profile, parse_resolution};
 use monodepth_repro::results::report::ReportOptions;
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainProfile, TrainingSignal};
@@ -112,6 +113,47 @@ pub struct ReproduceArgs {
     /// only): into runs/<profile>-exact-poses/ or runs/<profile>-supervised/.
     #[arg(long, value_enum)]
     pub reference: Option<ReferenceArg>,
+    /// The split files: a folder with train_files.txt, val_files.txt and test_files.txt, or
+    /// monodepth2's splits/ folder (eigen_zhou for training and validation, eigen for the
+    /// test), or three files TRAIN,VAL,TEST (default: the data root's splits/).
+    #[arg(long, value_name = "DIR_OR_FILES")]
+    pub split: Option<String>,
+    /// How the RGB frames are stored: png (KITTI raw) or jpg (monodepth2's conversion).
+    #[arg(long, value_enum, default_value = "png")]
+    pub ext: ImageExtArg,
+    /// Training resolution WIDTHxHEIGHT (multiples of 32, at least 64) instead of the
+    /// profile's; such runs go to runs/<profile>-<W>x<H>/.
+    #[arg(long, value_parser = parse_resolution)]
+    pub resolution: Option<(u32, u32)>,
+    /// Samples per step instead of the profile's (runs/<profile>-b<N>/).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub batch_size: Option<u64>,
+    /// ImageNet weights of the depth encoder: a torchvision ResNet or efficientnet_pytorch
+    /// EfficientNet state dict (.pth or .safetensors); runs go to runs/<profile>-pretrained/.
+    #[arg(long, value_name = "FILE")]
+    pub encoder_weights: Option<PathBuf>,
+    /// ImageNet weights of the pose encoder (a torchvision ResNet-18 state dict); default
+    /// --encoder-weights when the depth encoder is a ResNet-18.
+    #[arg(long, value_name = "FILE")]
+    pub pose_encoder_weights: Option<PathBuf>,
+}
+
+/// How the RGB frames are stored, on the command line ([`ImageFormat`]).
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum ImageExtArg {
+    /// `<frame>.png`.
+    Png,
+    /// `<frame>.jpg`.
+    Jpg,
+}
+
+impl From<ImageExtArg> for ImageFormat {
+    fn from(e: ImageExtArg) -> ImageFormat {
+        match e {
+            ImageExtArg::Png => ImageFormat::Png,
+            ImageExtArg::Jpg => ImageFormat::Jpeg,
+        }
+    }
 }
 
 impl From<ReproduceArgs> for ReproduceOptions {
@@ -130,6 +172,12 @@ impl From<ReproduceArgs> for ReproduceOptions {
             seeds: a.seeds,
             curve_every: a.curve_every,
             signal: a.reference.map_or(TrainingSignal::SelfSupervised, TrainingSignal::from),
+            split: a.split,
+            image_format: a.ext.into(),
+            resolution: a.resolution,
+            batch_size: a.batch_size.map(|b| b as usize),
+            encoder_weights: a.encoder_weights,
+            pose_encoder_weights: a.pose_encoder_weights,
         }
     }
 }
