@@ -33,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::ops::metrics::DepthErrors;
 use crate::train::checkpoint::{self, LossRow, RunState};
 use crate::train::choices::RunChoices;
-use crate::train::config::TrainConfig;
+use crate::train::config::{EncoderInit, PoseInit, TrainConfig};
 use crate::train::curve::{
     CurvePoint, curve_csv, curve_point, parse_curve_csv, predictions_saturation, validation_set,
 };
@@ -363,6 +363,14 @@ pub fn run_row_in(
         predictions: predictions.checksum(),
         metrics: checksum_bytes(&metrics_json),
         cpu: cpu_fingerprint(),
+        depth_encoder_weights: match &config.encoder_init {
+            EncoderInit::Pretrained(weights) => Some(weights.sha256.clone()),
+            EncoderInit::Seeded => None,
+        },
+        pose_encoder_weights: match &config.pose_init {
+            PoseInit::Pretrained(weights) => Some(weights.sha256.clone()),
+            _ => None,
+        },
     };
     let steps_run = config.steps - first_step;
     let timing = Timing {

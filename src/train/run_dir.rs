@@ -153,6 +153,13 @@ pub struct RunChecksums {
     pub metrics: String,
     /// The CPU the run computed on ([`crate::train::fingerprint::cpu_fingerprint`]).
     pub cpu: String,
+    /// The file the depth encoder started from, when it started from ImageNet weights
+    /// ([`crate::train::config::EncoderInit::Pretrained`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_encoder_weights: Option<String>,
+    /// The file the pose encoder started from, when it started from ImageNet weights.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pose_encoder_weights: Option<String>,
 }
 
 impl RunChecksums {
@@ -165,11 +172,18 @@ impl RunChecksums {
         let bytes = crate::data::io::read(path)?;
         let checksums: RunChecksums =
             serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))?;
+        let starting = [
+            ("depth_encoder_weights", &checksums.depth_encoder_weights),
+            ("pose_encoder_weights", &checksums.pose_encoder_weights),
+        ];
         for (field, value) in [
             ("weights", &checksums.weights),
             ("predictions", &checksums.predictions),
             ("metrics", &checksums.metrics),
-        ] {
+        ]
+        .into_iter()
+        .chain(starting.into_iter().filter_map(|(f, v)| v.as_ref().map(|v| (f, v))))
+        {
             let hex = value.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b));
             if value.len() != 64 || !hex {
                 return Err(Error::invalid(

@@ -73,6 +73,8 @@ fn fabricated_run(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
         predictions: "1".repeat(64),
         metrics: "2".repeat(64),
         cpu: "test".to_string(),
+        depth_encoder_weights: None,
+        pose_encoder_weights: None,
     };
     RowResult {
         row: super::row(id),
