@@ -20,6 +20,7 @@
 //! | [`supervision`] | what a run learns from: self-supervision or an oracle (exact poses, true depth) |
 //! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
 //! | [`reference`] | reference points without training: the layout prior |
+//! | [`components`] | whether the brightness transform, the uncertainty map and the motion map act |
 //! | [`prerequisites`] | what a run starts from (the warm-up), trained before it; `run_row` |
 //! | [`curve`] | the learning curve: validation-split evaluations while a run trains |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
@@ -35,6 +36,7 @@
 
 pub mod checkpoint;
 pub mod choices;
+pub mod components;
 pub mod config;
 pub mod config_file;
 pub mod curve;

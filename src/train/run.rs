@@ -33,6 +33,7 @@ use crate::error::{Error, Result};
 use crate::ops::metrics::DepthErrors;
 use crate::train::checkpoint::{self, LossRow, RunState};
 use crate::train::choices::RunChoices;
+use crate::train::components::{ComponentActivity, component_activity};
 use crate::train::config::{EncoderInit, PoseInit, TrainConfig};
 use crate::train::curve::{
     CurvePoint, curve_csv, curve_point, parse_curve_csv, predictions_saturation, validation_set,
@@ -134,6 +135,10 @@ pub struct RunDiagnostics {
     /// The test predictions' errors on moving objects and near depth edges against the rest
     /// (synthetic data only; `None` on real KITTI).
     pub regions: Option<TruthRegions>,
+    /// What the brightness transform, the uncertainty map and the motion map did
+    /// ([`crate::train::components`]); absent for rows with none of them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub components: Option<ComponentActivity>,
 }
 
 /// The learning curve of a run being trained: the validation split and the points so far.
@@ -353,6 +358,7 @@ pub fn run_row_in(
         saturation: predictions_saturation(config, &predictions),
         layout_prior: layout_prior_errors(&train, &test)?,
         regions: truth_regions(&test, &predictions)?,
+        components: component_activity(&model, config, &root, &splits, &default_device())?,
     };
     write_atomic(&run.diagnostics(), &serde_json::to_vec_pretty(&diagnostics).expect("json"))?;
     for (i, disp) in predictions.disparity.iter().take(config.depth_pngs).enumerate() {

@@ -3,6 +3,7 @@
 
 mod bad_input;
 mod comparisons;
+mod components;
 mod concurrent;
 mod config;
 mod curve;

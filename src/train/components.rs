@@ -1,0 +1,293 @@
+//! Whether the brightness transform, the uncertainty map and the motion map act (issue 17,
+//! item 3), measured after training on the test drives' triplets, with the synthetic truth
+//! where it decides: the rendered exposure of every frame (`exposure_02.txt`) and the moving
+//! objects' masks.
+//!
+//! - **Brightness** (rows with `aI + b`): the pose net's `(a, b)` for the pair (target,
+//!   next frame), which maps the next frame onto the target, beside the true transform
+//!   between the two renderings (`a* = g_t / g_{t+1}`, `b* = b_t - a* b_{t+1}` from each
+//!   frame's `pixel = gain x + bias`); the share of pairs whose `|b|` is within 5% of its
+//!   bound `0.01` ([`crate::nn::pose::BRIGHTNESS_SCALE`]), and the correlation of `b` with
+//!   `b*`.
+//! - **Uncertainty** (rows with `Sigma`): the share of the target's pixels whose `Sigma` at
+//!   the finest scale is within 5% of its floor (the form's offset), and its median.
+//! - **Motion map** (rows with it): the mean length of the residual translation on the target's
+//!   moving-object pixels and on the static ones, beside the mean camera translation (all in
+//!   the network's units), and the share of the run's steps in which the map was on.
+//!
+//! Not checksummed (`diagnostics.json`): every number is a function of the final weights and
+//! the data, whose checksums are in `checksums.json`.
+
+use std::path::Path;
+
+use burn::tensor::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+use crate::data::layout::exposure_path;
+use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
+use crate::data::split_files::SplitFiles;
+use crate::diagnostics::BOUND_TOLERANCE;
+use crate::error::{Error, Result};
+use crate::nn::pose::BRIGHTNESS_SCALE;
+use crate::train::config::TrainConfig;
+use crate::train::model::Model;
+use crate::train::plan::{BrightnessTerm, MotionTerm, UncertaintyTerm};
+use crate::train::step::{Oracle, StepFrames, forward};
+
+/// What each component of a row did on the test drives (absent: the row has no such
+/// component).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComponentActivity {
+    /// The affine brightness transform.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brightness: Option<BrightnessActivity>,
+    /// The uncertainty map.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uncertainty: Option<UncertaintyActivity>,
+    /// The motion map.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionActivity>,
+}
+
+/// The brightness head's predictions against the rendered exposure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BrightnessActivity {
+    /// Frame pairs (target, next) measured.
+    pub pairs: usize,
+    /// The bound of `|b|`.
+    pub bias_bound: f64,
+    /// Share of pairs whose `|b|` is within 5% of the bound.
+    pub bias_bound_share: f64,
+    /// Mean `|b|` predicted.
+    pub predicted_bias_mean_abs: f64,
+    /// Mean `|ln a|` predicted.
+    pub predicted_gain_mean_abs_log: f64,
+    /// Mean `|b*|` of the true transforms (`None`: no exposure truth, real KITTI).
+    pub true_bias_mean_abs: Option<f64>,
+    /// Mean `|ln a*|` of the true transforms.
+    pub true_gain_mean_abs_log: Option<f64>,
+    /// Pearson correlation of `b` with `b*` (`None` without truth or when either is constant).
+    pub bias_correlation: Option<f64>,
+}
+
+/// The uncertainty map against its floor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintyActivity {
+    /// The floor of `Sigma` (the form's offset).
+    pub floor: f64,
+    /// Share of target pixels whose `Sigma` is within 5% of the floor.
+    pub floor_share: f64,
+    /// Median `Sigma`.
+    pub median_sigma: f64,
+}
+
+/// The motion map on moving and static pixels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionActivity {
+    /// Share of the run's optimiser steps in which the map was on (ramp above 0).
+    pub active_step_share: f64,
+    /// Mean length of the residual translation on moving-object pixels (`None`: no masks).
+    pub moving_mean: Option<f64>,
+    /// ... on static pixels (all pixels when there are no masks).
+    pub static_mean: f64,
+    /// Mean length of the pose net's camera translation, for scale.
+    pub camera_translation_mean: f64,
+}
+
+/// Per-frame `(gain, bias)` of a drive's `exposure_02.txt`; `None` when the file is absent.
+fn read_exposure(root: &Path, folder: &str) -> Result<Option<Vec<(f64, f64)>>> {
+    let path = exposure_path(root, folder);
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let text = crate::data::io::read_text(&path)?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let numbers: Vec<f64> = line.split_whitespace().filter_map(|v| v.parse().ok()).collect();
+        match numbers[..] {
+            [gain, bias] if gain > 0.0 => out.push((gain, bias)),
+            _ => {
+                return Err(Error::parse(
+                    &path,
+                    format!("line {}: expected `gain bias` (gain > 0), found {line:?}", i + 1),
+                ));
+            }
+        }
+    }
+    Ok(Some(out))
+}
+
+fn mean(values: &[f64]) -> f64 {
+    if values.is_empty() { 0.0 } else { values.iter().sum::<f64>() / values.len() as f64 }
+}
+
+/// Pearson correlation; `None` when either side has no spread.
+pub fn correlation(x: &[f64], y: &[f64]) -> Option<f64> {
+    let (mx, my) = (mean(x), mean(y));
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in x.iter().zip(y) {
+        sxy += (a - mx) * (b - my);
+        sxx += (a - mx) * (a - mx);
+        syy += (b - my) * (b - my);
+    }
+    (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
+}
+
+fn host(t: Tensor<2>) -> Vec<f64> {
+    t.into_data()
+        .convert::<f32>()
+        .try_to_vec::<f32>()
+        .unwrap_or_default()
+        .into_iter()
+        .map(f64::from)
+        .collect()
+}
+
+fn host4(t: Tensor<4>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec::<f32>().unwrap_or_default()
+}
+
+/// Measures the components of `config`'s row with `model` (in validation mode) on the test
+/// split's targets and their neighbours; `None` when the row has none of them.
+///
+/// # Errors
+/// A test frame or neighbour that cannot be read, a damaged exposure file or moving mask.
+pub fn component_activity(
+    model: &Model,
+    config: &TrainConfig,
+    root: &Path,
+    splits: &SplitFiles,
+    device: &Device,
+) -> Result<Option<ComponentActivity>> {
+    let plan = &config.plan;
+    let (brightness, uncertainty, motion) = (
+        matches!(plan.brightness, BrightnessTerm::Affine { .. }),
+        matches!(plan.uncertainty, UncertaintyTerm::On(_)),
+        matches!(plan.motion, MotionTerm::On(_)),
+    );
+    if !brightness && !uncertainty && !motion {
+        return Ok(None);
+    }
+    let (width, height) = config.resolution;
+    let options = LoaderOptions {
+        width,
+        height,
+        frames: FrameSet::Triplet,
+        images: config.data.image_format,
+    };
+    let triplets = KittiDataset::open(root, &splits.test, options)?;
+    let (mut bias, mut gain, mut true_bias, mut true_gain) = (vec![], vec![], vec![], vec![]);
+    let mut sigma = Vec::new();
+    let (mut moving, mut still, mut camera) = (vec![], vec![], vec![]);
+    let indices: Vec<usize> = (0..triplets.len()).collect();
+    for chunk in indices.chunks(config.eval_batch_size.max(1)) {
+        let batch = triplets.batch(chunk, config.seed, 0, AugmentMode::Off, device)?;
+        let frames = StepFrames { color: batch.color, color_aug: batch.color_aug };
+        let out = forward(model, plan, &frames, config.steps, &Oracle::default())?;
+        if brightness {
+            let pair = out.sources[1].brightness.as_ref().expect("a brightness row's pair");
+            let (a, b) = (host(pair.predicted.a.clone()), host(pair.predicted.b.clone()));
+            for (k, &index) in chunk.iter().enumerate() {
+                bias.push(b[k]);
+                gain.push(a[k].ln().abs());
+                let entry = &triplets.entries()[index];
+                if let Some(exposure) = read_exposure(root, &entry.folder)? {
+                    let (t, next) = (entry.frame as usize, entry.frame as usize + 1);
+                    if let (Some(&(g0, b0)), Some(&(g1, b1))) =
+                        (exposure.get(t), exposure.get(next))
+                    {
+                        let ratio = g0 / g1;
+                        true_gain.push(ratio.ln().abs());
+                        true_bias.push(b0 - ratio * b1);
+                    }
+                }
+            }
+        }
+        if let (true, Some(s), UncertaintyTerm::On(form)) =
+            (uncertainty, out.scales[0].sigma.clone(), plan.uncertainty)
+        {
+            sigma.extend(host4(s).into_iter().map(|v| v as f64 * form.scale + form.offset));
+        }
+        if let (true, Some(field)) = (motion, out.motion.clone()) {
+            let [n, _, h, w] = field.dims();
+            let length = host4(field.powf_scalar(2.0).sum_dim(1).sqrt());
+            let b = n / 2;
+            for (k, &index) in chunk.iter().enumerate() {
+                let mask = triplets
+                    .moving_mask(index)
+                    .ok()
+                    .filter(|(_, size)| *size == (w as u32, h as u32));
+                for source in 0..2 {
+                    let map = &length[(source * b + k) * h * w..(source * b + k + 1) * h * w];
+                    for (p, &v) in map.iter().enumerate() {
+                        match &mask {
+                            Some((m, _)) if m[p] => moving.push(v as f64),
+                            _ => still.push(v as f64),
+                        }
+                    }
+                }
+            }
+            for source in &out.sources {
+                let t = source
+                    .transform
+                    .clone()
+                    .narrow(1, 0, 3)
+                    .narrow(2, 3, 1)
+                    .reshape([chunk.len(), 3]);
+                camera.extend(host(t.powf_scalar(2.0).sum_dim(1).sqrt()));
+            }
+        }
+    }
+    let activity = ComponentActivity {
+        brightness: brightness.then(|| BrightnessActivity {
+            pairs: bias.len(),
+            bias_bound: BRIGHTNESS_SCALE,
+            bias_bound_share: bias
+                .iter()
+                .filter(|b| b.abs() >= (1.0 - f64::from(BOUND_TOLERANCE)) * BRIGHTNESS_SCALE)
+                .count() as f64
+                / bias.len().max(1) as f64,
+            predicted_bias_mean_abs: mean(&bias.iter().map(|b| b.abs()).collect::<Vec<_>>()),
+            predicted_gain_mean_abs_log: mean(&gain),
+            true_bias_mean_abs: (true_bias.len() == bias.len() && !bias.is_empty())
+                .then(|| mean(&true_bias.iter().map(|b| b.abs()).collect::<Vec<_>>())),
+            true_gain_mean_abs_log: (true_gain.len() == bias.len() && !bias.is_empty())
+                .then(|| mean(&true_gain)),
+            bias_correlation: (true_bias.len() == bias.len())
+                .then(|| correlation(&bias, &true_bias))
+                .flatten(),
+        }),
+        uncertainty: match plan.uncertainty {
+            UncertaintyTerm::On(form) => {
+                sigma.sort_by(f64::total_cmp);
+                let floor_share = sigma
+                    .iter()
+                    .filter(|&&s| s <= form.offset * (1.0 + f64::from(BOUND_TOLERANCE)))
+                    .count() as f64
+                    / sigma.len().max(1) as f64;
+                Some(UncertaintyActivity {
+                    floor: form.offset,
+                    floor_share,
+                    median_sigma: sigma.get(sigma.len() / 2).copied().unwrap_or(f64::NAN),
+                })
+            }
+            UncertaintyTerm::Off => None,
+        },
+        motion: match plan.motion {
+            MotionTerm::On(_) => Some(MotionActivity {
+                active_step_share: (0..config.steps).filter(|&s| plan.motion_ramp(s) > 0.0).count()
+                    as f64
+                    / config.steps.max(1) as f64,
+                moving_mean: (!moving.is_empty()).then(|| mean(&moving)),
+                static_mean: mean(&still),
+                camera_translation_mean: mean(&camera),
+            }),
+            MotionTerm::Off => None,
+        },
+    };
+    Ok(Some(activity))
+}

@@ -1,0 +1,93 @@
+//! Whether the brightness transform, the uncertainty map and the motion map act
+//! (`train::components`): what a smoke run of each kind of row writes into diagnostics.json,
+//! with the answers that follow from the configuration and the data.
+
+use monodepth_repro::data::layout::exposure_path;
+use monodepth_repro::data::loader::{FrameSet, ImageFormat, KittiDataset, LoaderOptions};
+use monodepth_repro::data::split_files::SplitFiles;
+use monodepth_repro::train::components::{ComponentActivity, correlation};
+use monodepth_repro::train::config::DEFAULT_RUN_SEED;
+use monodepth_repro::train::run::{Checkpoints, RunDiagnostics, run_dir};
+use monodepth_repro::train::run_dir::RunDir;
+use monodepth_repro::train::{TrainConfig, TrainProfile};
+
+fn activity(id: &str) -> Option<ComponentActivity> {
+    let runs = tempfile::tempdir().unwrap();
+    let config =
+        TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+    super::finished(&config, &super::options(runs.path(), Checkpoints::Off));
+    let path = RunDir::new(run_dir(runs.path(), &config)).diagnostics();
+    let diagnostics: RunDiagnostics =
+        serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    diagnostics.components
+}
+
+fn test_targets() -> KittiDataset {
+    let root = super::smoke_root();
+    let options = LoaderOptions {
+        width: 64,
+        height: 64,
+        frames: FrameSet::Triplet,
+        images: ImageFormat::Png,
+    };
+    KittiDataset::open(&root, &SplitFiles::of_root(&root).test, options).unwrap()
+}
+
+#[test]
+fn correlation_is_one_for_a_line_minus_one_reversed_and_undefined_without_spread() {
+    assert!((correlation(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.0]).unwrap() - 1.0).abs() < 1e-12);
+    assert!((correlation(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]).unwrap() + 1.0).abs() < 1e-12);
+    assert_eq!(correlation(&[1.0, 2.0, 3.0], &[5.0, 5.0, 5.0]), None);
+}
+
+#[test]
+fn a_brightness_row_reports_its_pairs_against_the_rendered_exposure() {
+    let brightness = activity("S3").expect("S3 has a brightness transform").brightness.unwrap();
+    let test = test_targets();
+    assert_eq!(brightness.pairs, test.len(), "one pair (target, next) per test target");
+    assert_eq!(brightness.bias_bound, 0.01);
+    // The true transform maps the next frame's rendering onto the target's: from each
+    // frame's `gain bias` line, a* = g_t / g_t+1 and b* = b_t - a* b_t+1.
+    let mut expected = 0.0;
+    for entry in test.entries() {
+        let text =
+            std::fs::read_to_string(exposure_path(&super::smoke_root(), &entry.folder)).unwrap();
+        let line = |f: u32| -> (f64, f64) {
+            let v: Vec<f64> = text
+                .lines()
+                .nth(f as usize)
+                .unwrap()
+                .split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect();
+            (v[0], v[1])
+        };
+        let ((g0, b0), (g1, b1)) = (line(entry.frame), line(entry.frame + 1));
+        expected += (b0 - g0 / g1 * b1).abs() / test.len() as f64;
+    }
+    let found = brightness.true_bias_mean_abs.unwrap();
+    assert!((found - expected).abs() < 1e-12, "{found} vs {expected}");
+    // Two steps from a zero-initialised head: b is still far from its bound.
+    assert_eq!(brightness.bias_bound_share, 0.0);
+    assert!(brightness.predicted_bias_mean_abs < 0.01);
+}
+
+#[test]
+fn an_uncertainty_and_motion_row_reports_sigma_against_its_floor_and_the_motion_schedule() {
+    let components = activity("C4").expect("C4 has uncertainty and a motion map");
+    assert!(components.brightness.is_none());
+    let sigma = components.uncertainty.unwrap();
+    assert_eq!(sigma.floor, 0.1);
+    assert!((0.0..=1.0).contains(&sigma.floor_share), "{sigma:?}");
+    assert!(sigma.median_sigma >= 0.1 && sigma.median_sigma <= 10.1, "{sigma:?}");
+    let motion = components.motion.unwrap();
+    // Smoke schedule: off at step 0, ramp 0.5 at step 1 (of 2 steps).
+    assert_eq!(motion.active_step_share, 0.5);
+    assert!(motion.static_mean.is_finite() && motion.camera_translation_mean > 0.0, "{motion:?}");
+    assert!(motion.moving_mean.is_some(), "the smoke data has moving objects: {motion:?}");
+}
+
+#[test]
+fn a_row_without_these_components_writes_none() {
+    assert_eq!(activity("S2"), None);
+}
