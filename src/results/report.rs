@@ -437,6 +437,7 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         truth::render_references(&results, &diagnostics, &oracles),
         truth::render_saturation(&diagnostics),
         truth::render_regions(&diagnostics),
+        crate::results::components::render_components(&diagnostics),
         truth::render_curves(&curves),
         if registered {
             let outcomes =

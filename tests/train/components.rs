@@ -91,3 +91,54 @@ fn an_uncertainty_and_motion_row_reports_sigma_against_its_floor_and_the_motion_
 fn a_row_without_these_components_writes_none() {
     assert_eq!(activity("S2"), None);
 }
+
+#[test]
+fn the_report_table_shows_each_component_and_dashes_where_a_row_has_none() {
+    use monodepth_repro::results::components::render_components;
+    use monodepth_repro::train::components::{BrightnessActivity, MotionActivity};
+    let base: RunDiagnostics = serde_json::from_value(serde_json::json!({
+        "row": "S3",
+        "bounds": {"floor": 0.1, "ceiling": 100.0},
+        "saturation": {"pixels": 10, "bound_share": 0.0, "median_depth": 1.0, "median_over_floor": 10.0},
+        "layout_prior": {"abs_rel": 0.3, "sq_rel": 0.1, "rmse": 1.0, "rmse_log": 0.2, "a1": 0.5, "a2": 0.7, "a3": 0.9},
+        "regions": null
+    }))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(render_components(std::slice::from_ref(&base)), "", "no row with components");
+    let brightness = BrightnessActivity {
+        pairs: 4,
+        bias_bound: 0.01,
+        bias_bound_share: 0.25,
+        predicted_bias_mean_abs: 0.002,
+        predicted_gain_mean_abs_log: 0.0004,
+        true_bias_mean_abs: Some(0.03),
+        true_gain_mean_abs_log: Some(0.05),
+        bias_correlation: Some(0.5),
+    };
+    let motion = MotionActivity {
+        active_step_share: 0.5,
+        moving_mean: None,
+        static_mean: 0.01,
+        camera_translation_mean: 0.2,
+    };
+    let s3 = RunDiagnostics {
+        components: Some(ComponentActivity { brightness: Some(brightness), ..Default::default() }),
+        ..base.clone()
+    };
+    let m3 = RunDiagnostics {
+        row: "M3".into(),
+        components: Some(ComponentActivity { motion: Some(motion), ..Default::default() }),
+        ..base
+    };
+    let table = render_components(&[s3, m3]);
+    assert!(
+        table.contains(
+            "| S3 | 0.0020 / 0.0300 | 0.0004 / 0.0500 | 25% | 0.50 | - | - | - | - | - |"
+        ),
+        "{table}"
+    );
+    assert!(
+        table.contains("| M3 | - | - | - | - | - | - | - / 0.0100 | 0.2000 | 50% |"),
+        "{table}"
+    );
+}
