@@ -180,14 +180,12 @@ impl EfficientNetConfig {
             let output = self.round_filters(stage.output);
             let mut input = self.round_filters(stage.input);
             for index in 0..repeats {
-                let stride = if index == 0 { stage.stride } else { 1 };
+                let position =
+                    if index == 0 { StagePosition::First } else { StagePosition::Repeat };
                 blocks.push(MbConvBlock::new(
-                    input,
-                    output,
-                    stage.kernel,
-                    stride,
-                    if index == 0 { StagePosition::First } else { StagePosition::Repeat },
-                    stage.expand,
+                    stage,
+                    position,
+                    (input, output),
                     self.bn_momentum,
                     device,
                 ));
@@ -271,16 +269,20 @@ pub struct MbConvBlock {
 }
 
 impl MbConvBlock {
+    /// A block of `stage` at `position` (the first block has the stage's stride, the others
+    /// stride 1) with `(input, output)` channels after width scaling.
     fn new(
-        input: usize,
-        output: usize,
-        kernel: usize,
-        stride: usize,
+        stage: &StageArgs,
         position: StagePosition,
-        expand: usize,
+        (input, output): (usize, usize),
         bn_momentum: f64,
         device: &Device,
     ) -> Self {
+        let (kernel, expand) = (stage.kernel, stage.expand);
+        let stride = match position {
+            StagePosition::First => stage.stride,
+            StagePosition::Repeat => 1,
+        };
         let bn = |channels| batch_norm(channels, bn_momentum, device);
         let expanded = input * expand;
         let squeezed = ((input as f64 * SE_RATIO) as usize).max(1);
