@@ -70,6 +70,34 @@ pub struct ReproduceOptions {
     pub pose_encoder_weights: Option<PathBuf>,
 }
 
+impl Default for ReproduceOptions {
+    /// No rows, the mini profile and seed, `runs/`, one seed, the paper's self-supervision,
+    /// no choice beyond the profile's: what the command line gives when only rows are named.
+    fn default() -> Self {
+        ReproduceOptions {
+            rows: Vec::new(),
+            table: None,
+            profile: TrainProfile::Mini,
+            seed: DEFAULT_RUN_SEED,
+            data: None,
+            runs: PathBuf::from("runs"),
+            steps: None,
+            resume: false,
+            force: false,
+            plan: false,
+            seeds: 1,
+            curve_every: None,
+            signal: TrainingSignal::SelfSupervised,
+            split: None,
+            image_format: ImageFormat::Png,
+            resolution: None,
+            batch_size: None,
+            encoder_weights: None,
+            pose_encoder_weights: None,
+        }
+    }
+}
+
 impl ReproduceOptions {
     /// The command line's [`RunChoices`], with the sha256 of each weights file.
     ///

@@ -97,13 +97,7 @@ fn the_suggested_force_command_repeats_every_option_that_decides_the_run() {
         plan: false,
         seeds: 1,
         curve_every: None,
-        signal: monodepth_repro::train::config::TrainingSignal::SelfSupervised,
-        split: None,
-        image_format: monodepth_repro::data::layout::ImageFormat::Png,
-        resolution: None,
-        batch_size: None,
-        encoder_weights: None,
-        pose_encoder_weights: None,
+        ..ReproduceOptions::default()
     };
     assert_eq!(
         rerun_command(&args, "R0", "--force"),

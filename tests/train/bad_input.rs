@@ -45,13 +45,7 @@ fn reproduce_names_a_finished_run_of_another_configuration_instead_of_keeping_it
         plan: false,
         seeds: 1,
         curve_every: None,
-        signal: monodepth_repro::train::config::TrainingSignal::SelfSupervised,
-        split: None,
-        image_format: monodepth_repro::data::layout::ImageFormat::Png,
-        resolution: None,
-        batch_size: None,
-        encoder_weights: None,
-        pose_encoder_weights: None,
+        ..ReproduceOptions::default()
     };
     let error = reproduce(&args(false)).unwrap_err().to_string();
     assert!(error.contains("another configuration") && error.contains("R0"), "{error}");
