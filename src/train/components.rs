@@ -23,7 +23,7 @@ use std::path::Path;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
-use crate::data::layout::exposure_path;
+use crate::data::layout::{exposure_path, moving_mask_path};
 use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
 use crate::data::split_files::SplitFiles;
 use crate::diagnostics::BOUND_TOLERANCE;
@@ -217,10 +217,11 @@ pub fn component_activity(
             let length = host4(field.powf_scalar(2.0).sum_dim(1).sqrt());
             let b = n / 2;
             for (k, &index) in chunk.iter().enumerate() {
-                let mask = triplets
-                    .moving_mask(index)
-                    .ok()
-                    .filter(|(_, size)| *size == (w as u32, h as u32));
+                // Real KITTI has no masks; a mask that exists but does not read is an error.
+                let entry = &triplets.entries()[index];
+                let path = moving_mask_path(root, &entry.folder, entry.frame, entry.side);
+                let mask = if path.is_file() { Some(triplets.moving_mask(index)?) } else { None };
+                let mask = mask.filter(|(_, size)| *size == (w as u32, h as u32));
                 for source in 0..2 {
                     let map = &length[(source * b + k) * h * w..(source * b + k + 1) * h * w];
                     for (p, &v) in map.iter().enumerate() {
