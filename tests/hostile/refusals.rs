@@ -103,6 +103,25 @@ fn the_suggested_force_command_repeats_every_option_that_decides_the_run() {
         rerun_command(&args, "R0", "--force"),
         "monodepth-repro reproduce R0 --profile smoke --seed 7 --steps 3 --data 'my data' --runs elsewhere --force"
     );
+    // The real-KITTI options decide the run's data, input and start: they are repeated too.
+    let kitti = ReproduceOptions {
+        rows: vec!["M3".into()],
+        profile: TrainProfile::Full,
+        data: Some("kitti raw".into()),
+        split: Some("md2/splits".into()),
+        image_format: monodepth_repro::data::layout::ImageFormat::Jpeg,
+        resolution: Some((320, 96)),
+        batch_size: Some(4),
+        encoder_weights: Some("w/resnet50.pth".into()),
+        pose_encoder_weights: Some("w/resnet 18.pth".into()),
+        ..ReproduceOptions::default()
+    };
+    assert_eq!(
+        rerun_command(&kitti, "M3", "--resume"),
+        "monodepth-repro reproduce M3 --profile full --data 'kitti raw' --split md2/splits --ext jpg \
+         --resolution 320x96 --batch-size 4 --encoder-weights w/resnet50.pth \
+         --pose-encoder-weights 'w/resnet 18.pth' --resume"
+    );
 }
 
 #[test]
