@@ -28,6 +28,7 @@ use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
 use crate::data::split_files::SplitFiles;
 use crate::diagnostics::BOUND_TOLERANCE;
 use crate::error::{Error, Result};
+use crate::host::HostTensor;
 use crate::nn::pose::BRIGHTNESS_SCALE;
 use crate::train::config::TrainConfig;
 use crate::train::model::Model;
@@ -137,18 +138,9 @@ pub fn correlation(x: &[f64], y: &[f64]) -> Option<f64> {
     (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
 }
 
+/// The values of a tensor, widened to f64.
 fn host(t: Tensor<2>) -> Vec<f64> {
-    t.into_data()
-        .convert::<f32>()
-        .try_to_vec::<f32>()
-        .unwrap_or_default()
-        .into_iter()
-        .map(f64::from)
-        .collect()
-}
-
-fn host4(t: Tensor<4>) -> Vec<f32> {
-    t.into_data().convert::<f32>().try_to_vec::<f32>().unwrap_or_default()
+    HostTensor::from_tensor(t).data.into_iter().map(f64::from).collect()
 }
 
 /// Measures the components of `config`'s row with `model` (in validation mode) on the test
@@ -210,11 +202,16 @@ pub fn component_activity(
         if let (true, Some(s), UncertaintyTerm::On(form)) =
             (uncertainty, out.scales[0].sigma.clone(), plan.uncertainty)
         {
-            sigma.extend(host4(s).into_iter().map(|v| v as f64 * form.scale + form.offset));
+            sigma.extend(
+                HostTensor::from_tensor(s)
+                    .data
+                    .into_iter()
+                    .map(|v| v as f64 * form.scale + form.offset),
+            );
         }
         if let (true, Some(field)) = (motion, out.motion.clone()) {
             let [n, _, h, w] = field.dims();
-            let length = host4(field.powf_scalar(2.0).sum_dim(1).sqrt());
+            let length = HostTensor::from_tensor(field.powf_scalar(2.0).sum_dim(1).sqrt()).data;
             let b = n / 2;
             for (k, &index) in chunk.iter().enumerate() {
                 // Real KITTI has no masks; a mask that exists but does not read is an error.
