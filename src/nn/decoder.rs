@@ -174,6 +174,33 @@ pub struct DepthDecoder {
 }
 
 impl DepthDecoder {
+    /// The same decoder whose depth channel starts at `start` after its head: the bias of
+    /// the depth channel of every `dispconv_s` is set to `logit(start)` (the uncertainty
+    /// channel keeps its bias), so that a sigmoid head outputs `start` where the weights'
+    /// contribution is zero.
+    ///
+    /// # Panics
+    /// Unless the head is [`DepthHead::Sigmoid`] and `0 < start < 1`.
+    pub fn with_sigmoid_start(mut self, start: f64) -> Self {
+        assert_eq!(self.head, DepthHead::Sigmoid, "with_sigmoid_start: the head is not a sigmoid");
+        assert!(
+            start > 0.0 && start < 1.0,
+            "with_sigmoid_start: the start must lie in (0, 1), found {start}"
+        );
+        let logit = (start / (1.0 - start)).ln() as f32;
+        for conv in &mut self.dispconv {
+            let bias = conv.bias.take().expect("dispconv has a bias");
+            let device = bias.val().device();
+            let mut values = crate::host::HostTensor::from_tensor(bias.val()).data;
+            values[0] = logit;
+            conv.bias = Some(burn::module::Param::from_tensor(Tensor::<1>::from_floats(
+                values.as_slice(),
+                &device,
+            )));
+        }
+        self
+    }
+
     /// Decodes f0..f4 into multi-scale depth-representation maps.
     ///
     /// # Formula

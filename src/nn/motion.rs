@@ -48,11 +48,14 @@ pub enum ResidualMask {
 pub struct MotionNetConfig {
     /// Residual masking (DML default: auto-mask).
     pub residual_mask: ResidualMask,
+    /// A constant factor on the predicted translations (background and residual), after the
+    /// learned scale: 1 in DML.
+    pub translation_factor: f64,
 }
 
 impl Default for MotionNetConfig {
     fn default() -> Self {
-        MotionNetConfig { residual_mask: ResidualMask::AutoMask }
+        MotionNetConfig { residual_mask: ResidualMask::AutoMask, translation_factor: 1.0 }
     }
 }
 
@@ -87,6 +90,7 @@ impl MotionNetConfig {
             rotation_scale: scale(),
             translation_scale: scale(),
             residual_mask: self.residual_mask,
+            translation_factor: self.translation_factor,
         }
     }
 }
@@ -165,6 +169,9 @@ pub struct MotionNet {
     /// Residual masking.
     #[module(skip)]
     pub residual_mask: ResidualMask,
+    /// The constant factor on the translations ([`MotionNetConfig::translation_factor`]).
+    #[module(skip)]
+    pub translation_factor: f64,
 }
 
 impl MotionNet {
@@ -214,7 +221,8 @@ impl MotionNet {
             field = block.forward(field, level);
         }
         let rotation_scale = constrained(self.rotation_scale.val());
-        let translation_scale = constrained(self.translation_scale.val());
+        let translation_scale =
+            constrained(self.translation_scale.val()).mul_scalar(self.translation_factor);
         let background = background.reshape([b, 6]);
         let rotation = background.clone().narrow(1, 0, 3) * rotation_scale.reshape([1, 1]);
         let background_translation =

@@ -37,6 +37,12 @@ pub struct PoseNetConfig {
     pub encoder: ResNetConfig,
     /// Optional brightness head.
     pub brightness: BrightnessHead,
+    /// The scale `s` of `a = exp(s x)`, `b = s tanh(y)` ([`BRIGHTNESS_SCALE`] unless
+    /// [`PoseNetConfig::with_brightness_scale`] says otherwise).
+    pub brightness_scale: f64,
+    /// The factor `k` on the predicted translation, `t = k 0.01 p[3:6]` (1 unless
+    /// [`PoseNetConfig::with_translation_scale`] says otherwise).
+    pub translation_scale: f64,
 }
 
 impl Default for PoseNetConfig {
@@ -44,6 +50,8 @@ impl Default for PoseNetConfig {
         PoseNetConfig {
             encoder: ResNetConfig::resnet18().with_input_images(POSE_FRAMES),
             brightness: BrightnessHead::Absent,
+            brightness_scale: BRIGHTNESS_SCALE,
+            translation_scale: 1.0,
         }
     }
 }
@@ -52,6 +60,32 @@ impl PoseNetConfig {
     /// The paper's pose net with the given brightness head.
     pub fn new(brightness: BrightnessHead) -> Self {
         PoseNetConfig { brightness, ..Default::default() }
+    }
+
+    /// The same net with the brightness scale `scale`.
+    ///
+    /// # Panics
+    /// Unless `scale` is finite and positive.
+    pub fn with_brightness_scale(mut self, scale: f64) -> Self {
+        assert!(
+            scale.is_finite() && scale > 0.0,
+            "with_brightness_scale: the scale must be finite and positive, found {scale}"
+        );
+        self.brightness_scale = scale;
+        self
+    }
+
+    /// The same net with the translation factor `factor`.
+    ///
+    /// # Panics
+    /// Unless `factor` is finite and positive.
+    pub fn with_translation_scale(mut self, factor: f64) -> Self {
+        assert!(
+            factor.is_finite() && factor > 0.0,
+            "with_translation_scale: the factor must be finite and positive, found {factor}"
+        );
+        self.translation_scale = factor;
+        self
     }
 
     /// Builds encoder and decoder.
@@ -65,7 +99,9 @@ impl PoseNetConfig {
         );
         let encoder = self.encoder.init(device);
         let cin = encoder.num_ch_enc[4];
-        PoseNet { encoder, decoder: PoseDecoder::new(cin, self.brightness, device) }
+        let mut decoder = PoseDecoder::new(cin, self.brightness, self.brightness_scale, device);
+        decoder.translation_scale = self.translation_scale;
+        PoseNet { encoder, decoder }
     }
 }
 
@@ -90,10 +126,16 @@ pub struct PoseDecoder {
     pub pose2: Conv2d,
     /// 1x1, 256 -> 2 on `pose1`'s output, zero-initialised (brightness x, y).
     pub brightness: Option<Conv2d>,
+    /// The scale of `a = exp(s x)`, `b = s tanh(y)`: a constant, not a parameter.
+    #[module(skip)]
+    pub brightness_scale: f64,
+    /// The factor on the predicted translation: a constant, not a parameter.
+    #[module(skip)]
+    pub translation_scale: f64,
 }
 
 impl PoseDecoder {
-    fn new(cin: usize, brightness: BrightnessHead, device: &Device) -> Self {
+    fn new(cin: usize, brightness: BrightnessHead, brightness_scale: f64, device: &Device) -> Self {
         PoseDecoder {
             squeeze: conv(cin, 256, 1, device),
             pose0: conv(256, 256, 3, device),
@@ -107,6 +149,8 @@ impl PoseDecoder {
                         .init(device),
                 ),
             },
+            brightness_scale,
+            translation_scale: 1.0,
         }
     }
 
@@ -131,9 +175,9 @@ impl PoseDecoder {
 /// The affine brightness transform of one frame pair: `I' = a * I + b`.
 #[derive(Debug, Clone)]
 pub struct Brightness {
-    /// `[B, 1]`, `a = exp(0.01 x) > 0`.
+    /// `[B, 1]`, `a = exp(s x) > 0`.
     pub a: Tensor<2>,
-    /// `[B, 1]`, `b = 0.01 tanh(y)`.
+    /// `[B, 1]`, `b = s tanh(y)`.
     pub b: Tensor<2>,
 }
 
@@ -164,9 +208,11 @@ impl PoseNet {
     /// # Formula
     /// ```text
     /// p = 0.01 * mean_hw(pose2(relu(pose1(relu(pose0(relu(squeeze(f4(cat(I1, I2))))))))))[:6]
-    /// axis_angle = p[0:3], translation = p[3:6]
-    /// a = exp(0.01 * mean_hw(conv_b(h))[0]), b = 0.01 * tanh(mean_hw(conv_b(h))[1])
+    /// axis_angle = p[0:3], translation = k * p[3:6]
+    /// a = exp(s * mean_hw(conv_b(h))[0]), b = s * tanh(mean_hw(conv_b(h))[1])
     /// ```
+    /// with `k` the translation factor (1 unless configured) and `s` the brightness scale
+    /// (0.01, [`BRIGHTNESS_SCALE`], unless configured).
     /// # Shapes
     /// - `first`, `second`: `[B, 3, H, W]` in `[0, 1]`, H and W multiples of 32
     ///
@@ -190,13 +236,17 @@ impl PoseNet {
         let features = self.encoder.forward(Tensor::cat(vec![first, second], 1));
         let f4 = features.into_iter().nth(4).expect("five features");
         let (pose, brightness) = self.decoder.forward(f4);
+        let scale = self.decoder.brightness_scale;
         let brightness = brightness.map(|xy| Brightness {
-            a: xy.clone().narrow(1, 0, 1).mul_scalar(BRIGHTNESS_SCALE).exp(),
-            b: tanh(xy.narrow(1, 1, 1)).mul_scalar(BRIGHTNESS_SCALE),
+            a: xy.clone().narrow(1, 0, 1).mul_scalar(scale).exp(),
+            b: tanh(xy.narrow(1, 1, 1)).mul_scalar(scale),
         });
         Ok(PoseOutput {
             axis_angle: pose.clone().narrow(1, 0, 3).reshape([batch, 3]),
-            translation: pose.narrow(1, 3, 3).reshape([batch, 3]),
+            translation: pose
+                .narrow(1, 3, 3)
+                .reshape([batch, 3])
+                .mul_scalar(self.decoder.translation_scale),
             brightness,
         })
     }

@@ -7,7 +7,7 @@
 //!   next frame), which maps the next frame onto the target, beside the true transform
 //!   between the two renderings (`a* = g_t / g_{t+1}`, `b* = b_t - a* b_{t+1}` from each
 //!   frame's `pixel = gain x + bias`); the share of pairs whose `|b|` is within 5% of its
-//!   bound `0.01` ([`crate::nn::pose::BRIGHTNESS_SCALE`]), and the correlation of `b` with
+//!   bound (the plan's brightness scale, [`crate::nn::pose::BRIGHTNESS_SCALE`] on the paper's profiles), and the correlation of `b` with
 //!   `b*`.
 //! - **Uncertainty** (rows with `Sigma`): the share of the target's pixels whose `Sigma` at
 //!   the finest scale is within 5% of its floor (the form's offset), and its median.
@@ -29,7 +29,6 @@ use crate::data::split_files::SplitFiles;
 use crate::diagnostics::BOUND_TOLERANCE;
 use crate::error::{Error, Result};
 use crate::host::HostTensor;
-use crate::nn::pose::BRIGHTNESS_SCALE;
 use crate::train::config::TrainConfig;
 use crate::train::model::Model;
 use crate::train::plan::{BrightnessTerm, MotionTerm, UncertaintyTerm};
@@ -243,10 +242,10 @@ pub fn component_activity(
     let activity = ComponentActivity {
         brightness: brightness.then(|| BrightnessActivity {
             pairs: bias.len(),
-            bias_bound: BRIGHTNESS_SCALE,
+            bias_bound: plan.brightness_scale(),
             bias_bound_share: bias
                 .iter()
-                .filter(|b| b.abs() >= (1.0 - f64::from(BOUND_TOLERANCE)) * BRIGHTNESS_SCALE)
+                .filter(|b| b.abs() >= (1.0 - f64::from(BOUND_TOLERANCE)) * plan.brightness_scale())
                 .count() as f64
                 / bias.len().max(1) as f64,
             predicted_bias_mean_abs: mean(&bias.iter().map(|b| b.abs()).collect::<Vec<_>>()),

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::experiment::{DepthEncoder, Representation, TableRow};
 use crate::nn::{EncoderConfig, EncoderKind};
 use crate::train::config_file::ConfigFile;
-use crate::train::plan::{LossPlan, MotionTerm};
+use crate::train::plan::{LossConstants, LossPlan, MotionTerm};
 
 /// The default run seed (parameter initialisation, data order, augmentation, tie noise).
 pub const DEFAULT_RUN_SEED: u64 = 2021;
@@ -184,7 +184,7 @@ impl EncoderInit {
 }
 
 /// Where the pose net's weights start.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum PoseInit {
     /// The seeded random initialisation of [`crate::train::model::Model::new`].
@@ -238,6 +238,14 @@ pub struct TrainConfig {
     /// 0.01: 0.1 on the mini profile (DIFFERENCE(efficientnet-bn-momentum-mini)); absent
     /// otherwise, and for ResNets (whose batch norms use PyTorch's 0.1 on every profile).
     pub efficientnet_bn_momentum: Option<f64>,
+    /// The value a sigmoid depth head starts at, when it is not the seeded decoder's (about
+    /// 0.5): [`MINI_SIGMOID_START`] for the disparity rows of the mini profile
+    /// (DIFFERENCE(depth-unit-mini)); absent otherwise.
+    pub depth_head_start: Option<f64>,
+    /// The factor on every translation the networks predict (the pose net's and the motion
+    /// net's) when it is not the references' 1: [`MINI_TRANSLATION_SCALE`] on the mini
+    /// profile (DIFFERENCE(depth-unit-mini)); absent otherwise.
+    pub translation_scale: Option<f64>,
     /// Where the pose net's weights start (the depth net always starts from its seed).
     pub pose_init: PoseInit,
     /// Adam and the schedule.
@@ -337,6 +345,17 @@ impl TrainConfig {
                 }
                 _ => None,
             },
+            depth_head_start: match (profile, s.representation) {
+                (
+                    TrainProfile::Mini,
+                    Representation::Disparity | Representation::ScaledDisparity,
+                ) => Some(MINI_SIGMOID_START),
+                _ => None,
+            },
+            translation_scale: match profile {
+                TrainProfile::Mini => Some(MINI_TRANSLATION_SCALE),
+                TrainProfile::Smoke | TrainProfile::Full => None,
+            },
             pose_init: match profile {
                 TrainProfile::Mini => PoseInit::WarmUp {
                     row: warmup_row(s.representation).to_string(),
@@ -351,7 +370,7 @@ impl TrainConfig {
                 lr_drop_step,
                 lr_drop_factor: 0.1,
             },
-            plan: LossPlan::resolve(&s, motion_window(profile, steps)),
+            plan: LossPlan::resolve(&s, loss_constants(profile, steps)),
             signal: TrainingSignal::SelfSupervised,
         })
     }
@@ -426,14 +445,46 @@ impl TrainConfig {
 }
 
 /// The motion map's `(start_step, full_step)`: the paper switches it on "after a few
-/// training epochs"; off for the first half, ramped to full over the next quarter (DML ramps
-/// 10k -> 20k steps of 20k+). Smoke: 0 -> 2, so its few steps cover both phases.
+/// training epochs"; the full profile keeps it off for the first half and ramps it to full
+/// over the next quarter (DML ramps 10k -> 20k steps of 20k+), the mini profile switches it
+/// on after a fifth and ramps it over the next fifth (DIFFERENCE(motion-start-mini)).
+/// Smoke: 0 -> 2, so its few steps cover both phases.
 fn motion_window(profile: TrainProfile, steps: u64) -> (u64, u64) {
     match profile {
         TrainProfile::Smoke => (0, 2),
-        _ => (steps / 2, steps * 3 / 4),
+        TrainProfile::Mini => (steps / 5, steps * 2 / 5),
+        TrainProfile::Full => (steps / 2, steps * 3 / 4),
     }
 }
+
+/// The loss constants of `profile` for a run of `steps` steps: the paper's, except the mini
+/// profile's brightness range, sigma floor and motion-map start.
+fn loss_constants(profile: TrainProfile, steps: u64) -> LossConstants {
+    let paper = LossConstants::paper(motion_window(profile, steps));
+    match profile {
+        TrainProfile::Mini => LossConstants {
+            brightness_scale: MINI_BRIGHTNESS_SCALE,
+            uncertainty: UncertaintyConfig { scale: SIGMA_SCALE, offset: MINI_SIGMA_OFFSET },
+            ..paper
+        },
+        TrainProfile::Smoke | TrainProfile::Full => paper,
+    }
+}
+
+/// `Sigma = 10 sigmoid + offset` (D3VO re-implementation).
+pub const SIGMA_SCALE: f64 = 10.0;
+/// The floor of `Sigma`, 0.1, which keeps `ln Sigma` bounded below (D3VO re-implementation).
+pub const SIGMA_OFFSET: f64 = 0.1;
+/// The floor of `Sigma` on the mini profile: below the data's photometric residuals. With
+/// 0.1 the residuals (median about 0.05 after the first steps) lie below the floor, so
+/// after 100 steps C4's `Sigma` has a median of 0.110 and 32% of its pixels within 5% of the
+/// floor: the uncertainty term cannot weight pixels (DIFFERENCE(sigma-floor-mini)).
+pub const MINI_SIGMA_OFFSET: f64 = 0.01;
+/// The brightness transform's scale on the mini profile, `a = exp(0.1 x)`, `b = 0.1 tanh(y)`:
+/// a bias range that covers the data's exposure changes (|b*| up to 0.06). With the paper
+/// profile's 0.01 the bias is bounded by 0.01, and after 100 steps S3's |b| has a mean of
+/// 0.0002 against the truth's 0.0063 (DIFFERENCE(brightness-range-mini)).
+pub const MINI_BRIGHTNESS_SCALE: f64 = 0.1;
 
 /// Optimiser steps of the mini profile: what the time budget of issue 6 allows (Table 2's
 /// 33 rows in 4 hours on 2 cores at about 4 s per step, after the shared warm-up;
@@ -455,8 +506,22 @@ pub fn warmup_row(representation: Representation) -> &'static str {
         Representation::ScaledDisparity | Representation::Softplus => "S1",
     }
 }
+/// The sigmoid value a disparity head starts at on the mini profile: 0.1, depth 10 for plain
+/// disparity (range 1-100) and 0.99 for scaled disparity (0.1-100), a decade above each
+/// floor. Self-supervision fixes depth only up to scale, and within 100 steps the networks
+/// keep about the scale the depth head starts at: from the seeded decoder's 0.5 (depth 2 and
+/// 0.2) the R rows' median depth ends at 1.03-1.06 against a floor of 1 and the S rows' at
+/// 0.11-0.16 against 0.1 (DIFFERENCE(depth-unit-mini)).
+pub const MINI_SIGMOID_START: f64 = 0.1;
 /// Steps of the mini profile's pose warm-up (run once, shared by every row).
 pub const MINI_WARMUP_STEPS: u64 = 100;
+/// The factor on the predicted translations on the mini profile: the pose net's
+/// `t = 10 x 0.01 p` (monodepth2: `0.01 p`), and the motion net's after its learned scale. From random weights the translation grows by
+/// about the learning rate times 0.01 per step, so within the warm-up's 100 steps it stays a
+/// few hundredths (0.008-0.011 per frame for S1), and the networks' depth follows it down:
+/// the depth unit of a row is the translation its pose net can reach
+/// (DIFFERENCE(depth-unit-mini)).
+pub const MINI_TRANSLATION_SCALE: f64 = 10.0;
 /// Batch norm momentum of the EfficientNet encoders on the mini profile: PyTorch's default,
 /// which the ResNets use. efficientnet_pytorch's 0.01 averages the running statistics over
 /// about 100 steps, so after the mini profile's 100 steps from random weights 0.99^100 = 37%

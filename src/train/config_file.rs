@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::experiment::{DepthEncoder, ExperimentRow, Representation};
+use crate::nn::pose::BRIGHTNESS_SCALE;
 use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
 use crate::ops::geometry::CornerAlignment;
 use crate::train::config::{
@@ -39,6 +40,10 @@ pub struct LossConfig {
     pub variance_weight: Option<f64>,
     /// Weight of `sum_f (a_f - 1)^2 + b_f^2` inside the smoothness weight; `None`: off.
     pub brightness_weight: Option<f64>,
+    /// The brightness transform's scale when it is not [`BRIGHTNESS_SCALE`] (the mini
+    /// profile's); left out otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brightness_scale: Option<f64>,
     /// Depth-error weighted SSIM constants `(c2, weight_epsilon)`; `None`: SSIM.
     pub dw_ssim: Option<(f64, f64)>,
     /// Uncertainty form; `None`: off.
@@ -76,8 +81,12 @@ pub struct ConfigFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     efficientnet_bn_momentum: Option<f64>,
     depth_head: DepthHead,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    depth_head_start: Option<f64>,
     uncertainty_channel: UncertaintyChannel,
     brightness_head: BrightnessHead,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    translation_scale: Option<f64>,
     pose_init: PoseInit,
     optimizer: OptimizerConfig,
     loss: LossConfig,
@@ -131,8 +140,12 @@ impl From<TrainConfig> for ConfigFile {
             depth_clamp,
             variance_weight: plan.regularisers.variance_weight,
             brightness_weight: match plan.brightness {
-                BrightnessTerm::Affine { weight } => Some(weight),
+                BrightnessTerm::Affine { weight, .. } => Some(weight),
                 BrightnessTerm::Off => None,
+            },
+            brightness_scale: match plan.brightness {
+                BrightnessTerm::Affine { scale, .. } if scale != BRIGHTNESS_SCALE => Some(scale),
+                _ => None,
             },
             dw_ssim: match plan.photometric {
                 PhotometricTerm::DepthWeightedSsim { c2, epsilon, .. } => Some((c2, epsilon)),
@@ -175,6 +188,8 @@ impl From<TrainConfig> for ConfigFile {
             encoder: c.encoder,
             encoder_init: c.encoder_init,
             efficientnet_bn_momentum: c.efficientnet_bn_momentum,
+            depth_head_start: c.depth_head_start,
+            translation_scale: c.translation_scale,
             pose_init: c.pose_init,
             optimizer: c.optimizer,
             signal: c.signal,
@@ -229,7 +244,15 @@ impl TryFrom<ConfigFile> for TrainConfig {
             "brightness_weight",
             "brightness_transform",
         )? {
-            Some(weight) => BrightnessTerm::Affine { weight },
+            Some(weight) => BrightnessTerm::Affine {
+                weight,
+                scale: l.brightness_scale.unwrap_or(BRIGHTNESS_SCALE),
+            },
+            None if l.brightness_scale.is_some() => {
+                return Err("`loss.brightness_scale` without a brightness transform: expected \
+                            it null, found a value"
+                    .into());
+            }
             None => BrightnessTerm::Off,
         };
         let occlusion = match s.occlusion {
@@ -284,6 +307,20 @@ impl TryFrom<ConfigFile> for TrainConfig {
                  (depth_head, uncertainty_channel, brightness_head), found {heads:?}"
             ));
         }
+        if let Some(start) = f.depth_head_start
+            && (f.depth_head != DepthHead::Sigmoid || !(start > 0.0 && start < 1.0))
+        {
+            return Err(format!(
+                "expected `depth_head_start` in (0, 1) with a Sigmoid depth head, found \
+                 {start} with {:?}",
+                f.depth_head
+            ));
+        }
+        if let Some(factor) = f.translation_scale
+            && !(factor.is_finite() && factor > 0.0)
+        {
+            return Err(format!("expected a finite positive `translation_scale`, found {factor}"));
+        }
         Ok(TrainConfig {
             row: f.row,
             profile: f.profile,
@@ -298,6 +335,8 @@ impl TryFrom<ConfigFile> for TrainConfig {
             encoder: f.encoder,
             encoder_init: f.encoder_init,
             efficientnet_bn_momentum: f.efficientnet_bn_momentum,
+            depth_head_start: f.depth_head_start,
+            translation_scale: f.translation_scale,
             pose_init: f.pose_init,
             optimizer: f.optimizer,
             plan,

@@ -337,7 +337,7 @@ fn brightness_penalty(
     plan: &LossPlan,
     sources: &[SourceOutputs; 2],
 ) -> Result<Option<(Tensor<1>, f64)>> {
-    let BrightnessTerm::Affine { weight } = plan.brightness else { return Ok(None) };
+    let BrightnessTerm::Affine { weight, .. } = plan.brightness else { return Ok(None) };
     let mut total: Option<Tensor<1>> = None;
     for source in sources {
         let pair = source.brightness.as_ref().ok_or_else(|| missing("a brightness pair"))?;

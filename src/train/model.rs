@@ -40,11 +40,22 @@ impl Model {
                 .with_uncertainty(plan.uncertainty_channel())
                 .init(device)
                 .init_seeded(seed, "depth_decoder");
-        let pose =
-            PoseNetConfig::new(plan.brightness_head()).init(device).init_seeded(seed, "pose");
+        let depth_decoder = match config.depth_head_start {
+            Some(start) => depth_decoder.with_sigmoid_start(start),
+            None => depth_decoder,
+        };
+        let pose = PoseNetConfig::new(plan.brightness_head())
+            .with_brightness_scale(plan.brightness_scale())
+            .with_translation_scale(config.translation_scale.unwrap_or(1.0))
+            .init(device)
+            .init_seeded(seed, "pose");
         let motion = match plan.motion {
             MotionTerm::On(_) => {
-                Some(MotionNetConfig::default().init(device).init_seeded(seed, "motion"))
+                let config = MotionNetConfig {
+                    translation_factor: config.translation_scale.unwrap_or(1.0),
+                    ..MotionNetConfig::default()
+                };
+                Some(config.init(device).init_seeded(seed, "motion"))
             }
             MotionTerm::Off => None,
         };

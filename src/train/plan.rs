@@ -5,13 +5,14 @@
 
 use crate::diagnostics::DepthBounds;
 use crate::experiment::{ExperimentRow, Occlusion, Representation};
+use crate::nn::pose::BRIGHTNESS_SCALE;
 use crate::nn::{BrightnessHead, DepthHead, UncertaintyChannel};
 use crate::ops::depth_repr::{DEFAULT_MAX_DEPTH, DEFAULT_MIN_DEPTH};
 use crate::ops::geometry::CornerAlignment;
 use crate::ops::photometric::{DEFAULT_ALPHA, WEIGHT_EPSILON, WEIGHTED_SSIM_C2};
 use crate::train::config::{
-    MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, MotionConfig, OCCLUDED_PENALTY,
-    UncertaintyConfig,
+    MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, MotionConfig, OCCLUDED_PENALTY, SIGMA_OFFSET,
+    SIGMA_SCALE, UncertaintyConfig,
 };
 
 /// Depth bounds `(min, max)` in the harness's units.
@@ -125,12 +126,16 @@ impl PhotometricTerm {
 pub enum BrightnessTerm {
     /// No transform.
     Off,
-    /// The pose net's affine pair applied to the warped source, with the regulariser
-    /// `weight * sum_f (a_f - 1)^2 + b_f^2` inside the smoothness weight (D3VO: 1e-2;
-    /// DIFFERENCE(brightness-exp-tanh)).
+    /// The pose net's affine pair `a = exp(scale x)`, `b = scale tanh(y)` applied to the
+    /// warped source, with the regulariser `weight * sum_f (a_f - 1)^2 + b_f^2` inside the
+    /// smoothness weight (D3VO: 1e-2; DIFFERENCE(brightness-exp-tanh)).
     Affine {
         /// The regulariser's weight.
         weight: f64,
+        /// The scale inside `exp` and before `tanh`: the bound of `|b|`
+        /// ([`crate::nn::pose::BRIGHTNESS_SCALE`], 0.01, except on the mini profile:
+        /// DIFFERENCE(brightness-range-mini)).
+        scale: f64,
     },
 }
 
@@ -233,10 +238,34 @@ pub struct LossPlan {
     pub alignment: CornerAlignment,
 }
 
+/// The loss constants that a profile decides: the paper's values except where the mini
+/// profile's data and budget need others ([`crate::train::config::TrainConfig::resolve`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LossConstants {
+    /// The motion map's `(start_step, full_step)`.
+    pub motion_window: (u64, u64),
+    /// The brightness transform's scale ([`BrightnessTerm::Affine`]).
+    pub brightness_scale: f64,
+    /// The uncertainty's `Sigma = scale sigmoid + offset`.
+    pub uncertainty: UncertaintyConfig,
+}
+
+impl LossConstants {
+    /// The paper's constants (the reference implementations' where the paper is silent) with
+    /// the motion map switched on at `start_step` and full from `full_step`.
+    pub fn paper(motion_window: (u64, u64)) -> LossConstants {
+        LossConstants {
+            motion_window,
+            brightness_scale: BRIGHTNESS_SCALE,
+            uncertainty: UncertaintyConfig { scale: SIGMA_SCALE, offset: SIGMA_OFFSET },
+        }
+    }
+}
+
 impl LossPlan {
-    /// Resolves the loss of `row` whose motion map, when it has one, follows `motion_window`
-    /// `(start_step, full_step)`. The only reader of the row's loss switches.
-    pub fn resolve(row: &ExperimentRow, motion_window: (u64, u64)) -> LossPlan {
+    /// Resolves the loss of `row` with the profile's `constants`. The only reader of the
+    /// row's loss switches.
+    pub fn resolve(row: &ExperimentRow, constants: LossConstants) -> LossPlan {
         let representation = match row.representation {
             Representation::Disparity => {
                 DepthRepresentation::Disparity { clamp: Some(DEFAULT_DEPTH_RANGE) }
@@ -261,13 +290,13 @@ impl LossPlan {
             Occlusion::DepthConsistency => OcclusionHandling::DepthConsistency,
             Occlusion::Both => OcclusionHandling::Both { penalty: OCCLUDED_PENALTY },
         };
-        let (start_step, full_step) = motion_window;
+        let (start_step, full_step) = constants.motion_window;
         LossPlan {
             scales: 4,
             representation,
             photometric,
             brightness: if row.brightness_transform {
-                BrightnessTerm::Affine { weight: 1e-2 }
+                BrightnessTerm::Affine { weight: 1e-2, scale: constants.brightness_scale }
             } else {
                 BrightnessTerm::Off
             },
@@ -278,7 +307,7 @@ impl LossPlan {
                 AutoMasking::Off
             },
             uncertainty: if row.uncertainty {
-                UncertaintyTerm::On(UncertaintyConfig { scale: 10.0, offset: 0.1 })
+                UncertaintyTerm::On(constants.uncertainty)
             } else {
                 UncertaintyTerm::Off
             },
@@ -324,6 +353,15 @@ impl LossPlan {
         match self.uncertainty {
             UncertaintyTerm::On(_) => UncertaintyChannel::Sigmoid,
             UncertaintyTerm::Off => UncertaintyChannel::Absent,
+        }
+    }
+
+    /// The brightness transform's scale ([`BRIGHTNESS_SCALE`] without a transform: the
+    /// pose net then has no head to scale).
+    pub fn brightness_scale(&self) -> f64 {
+        match self.brightness {
+            BrightnessTerm::Affine { scale, .. } => scale,
+            BrightnessTerm::Off => BRIGHTNESS_SCALE,
         }
     }
 

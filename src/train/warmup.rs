@@ -159,7 +159,12 @@ pub fn initial_model(
     let PoseNet { encoder, decoder } = trained.pose;
     model.pose = PoseNet {
         encoder,
-        decoder: PoseDecoder { brightness: model.pose.decoder.brightness, ..decoder },
+        decoder: PoseDecoder {
+            brightness: model.pose.decoder.brightness,
+            brightness_scale: model.pose.decoder.brightness_scale,
+            translation_scale: model.pose.decoder.translation_scale,
+            ..decoder
+        },
     };
     Ok(model)
 }

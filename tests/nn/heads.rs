@@ -57,6 +57,33 @@ fn decoder_heads_and_uncertainty_channel() {
 }
 
 #[test]
+fn a_sigmoid_start_sets_the_depth_channels_bias_and_keeps_the_uncertaintys() {
+    let device = default_device();
+    let encoder = EncoderKind::ResNet18.init(&device);
+    let features = encoder.forward(images(0, [1, 3, 64, 64])).unwrap();
+    let seeded = DepthDecoderConfig::new(encoder.num_ch_enc(), DepthHead::Sigmoid)
+        .with_uncertainty(UncertaintyChannel::Sigmoid)
+        .init(&device);
+    let mut started = seeded.clone().with_sigmoid_start(0.1);
+    let bias = |c: &burn::nn::conv::Conv2d| {
+        c.bias.as_ref().unwrap().val().into_data().try_into_vec::<f32>().unwrap()
+    };
+    for (before, after) in seeded.dispconv.iter().zip(&started.dispconv) {
+        let (before, after) = (bias(before), bias(after));
+        assert!((after[0] - (0.1f32 / 0.9).ln()).abs() < 1e-6, "logit(0.1), found {}", after[0]);
+        assert_eq!(after[1], before[1], "the uncertainty channel keeps its bias");
+    }
+    // Where the weights add nothing, the head outputs the start exactly.
+    for conv in &mut started.dispconv {
+        conv.weight = Param::from_tensor(conv.weight.val().zeros_like());
+    }
+    for depth in started.forward(&features).unwrap().depth {
+        let (lo, hi) = min_max(&depth);
+        assert!((lo - 0.1).abs() < 1e-6 && (hi - 0.1).abs() < 1e-6, "[{lo}, {hi}]");
+    }
+}
+
+#[test]
 fn pose_net_shapes_and_brightness_starts_at_identity() {
     let device = default_device();
     let pose = PoseNetConfig::new(BrightnessHead::Affine).init(&device);
@@ -78,9 +105,45 @@ fn pose_net_shapes_and_brightness_starts_at_identity() {
 }
 
 #[test]
+fn the_translation_factor_and_the_brightness_scale_act_on_their_outputs_only() {
+    use monodepth_repro::nn::init::SeededInit;
+    let device = default_device();
+    let net = |translation: f64, brightness: f64| {
+        let mut pose = PoseNetConfig::new(BrightnessHead::Affine)
+            .with_translation_scale(translation)
+            .with_brightness_scale(brightness)
+            .init(&device)
+            .init_seeded(5, "pose");
+        // A non-zero brightness head, so that its scale shows.
+        let head = pose.decoder.brightness.as_mut().unwrap();
+        head.weight = Param::from_tensor(head.weight.val().ones_like().mul_scalar(0.01));
+        pose.forward(images(1, [2, 3, 64, 64]), images(2, [2, 3, 64, 64])).unwrap()
+    };
+    let host = |t: Tensor<2>| t.into_data().try_into_vec::<f32>().unwrap();
+    let (unit, scaled) = (net(1.0, 0.01), net(3.0, 0.1));
+    let (t1, t3) = (host(unit.translation), host(scaled.translation));
+    assert!(t1.iter().all(|t| t.abs() > 1e-7), "a translation to scale: {t1:?}");
+    for (x, y) in t1.iter().zip(&t3) {
+        assert!((3.0 * x - y).abs() <= 1e-6 * y.abs().max(1e-6), "{y} is not 3 x {x}");
+    }
+    assert_eq!(host(unit.axis_angle), host(scaled.axis_angle), "rotations are not scaled");
+    let (b1, b10) = (unit.brightness.unwrap(), scaled.brightness.unwrap());
+    for (x, y) in host(b1.a.clone()).iter().zip(host(b10.a.clone())) {
+        // ln a = s x: ten times the scale, ten times the log gain.
+        assert!((10.0 * x.ln() - y.ln()).abs() <= 1e-4 * y.ln().abs(), "a {y} vs {x}");
+        assert!(x.ln().abs() > 1e-6, "a gain to scale: {x}");
+    }
+    for (x, y) in host(b1.b).iter().zip(host(b10.b)) {
+        assert!((10.0 * x - y).abs() <= 1e-5 * y.abs().max(1e-6), "b {y} vs {x}");
+        assert!(x.abs() > 1e-7, "a bias to scale: {x}");
+    }
+}
+
+#[test]
 fn motion_net_gives_full_resolution_residual_and_clamped_scales() {
     let device = default_device();
-    let mut net = MotionNetConfig { residual_mask: ResidualMask::Unmasked }.init(&device);
+    let mut net = MotionNetConfig { residual_mask: ResidualMask::Unmasked, ..Default::default() }
+        .init(&device);
     let (rgb1, rgb2) = (images(3, [2, 3, 64, 96]), images(4, [2, 3, 64, 96]));
     let (d1, d2) = (images(5, [2, 1, 64, 96]), images(6, [2, 1, 64, 96]));
     let out = net.forward(rgb1.clone(), d1.clone(), rgb2.clone(), d2.clone()).unwrap();

@@ -1,7 +1,9 @@
 //! Every row's resolved configuration is pinned; the full profile at least builds.
 
 use monodepth_repro::experiment::Occlusion;
-use monodepth_repro::train::config::{DEFAULT_RUN_SEED, MINI_WARMUP_STEPS, PoseInit};
+use monodepth_repro::train::config::{
+    DEFAULT_RUN_SEED, MINI_SIGMOID_START, MINI_TRANSLATION_SCALE, MINI_WARMUP_STEPS, PoseInit,
+};
 use monodepth_repro::train::plan::{
     AutoMasking, BrightnessTerm, MotionTerm, PhotometricTerm, UncertaintyTerm,
 };
@@ -102,7 +104,49 @@ fn a_steps_override_keeps_the_motion_schedule_shares_and_its_own_run_folder() {
     assert_eq!(default_seed.run_group(), "mini");
     assert_eq!(default_seed.with_steps(500).run_group(), "mini-500steps");
     let MotionTerm::On(motion) = long.plan.motion else { panic!("M3 has a motion map") };
-    assert_eq!((motion.start_step, motion.full_step), (250, 375));
+    // The mini profile: off for a fifth, ramped over the next fifth.
+    assert_eq!((motion.start_step, motion.full_step), (100, 200));
+    let full = TrainConfig::resolve(&super::row("M3"), TrainProfile::Full, 2021).unwrap();
+    let MotionTerm::On(motion) = full.with_steps(1000).plan.motion else { panic!("M3") };
+    // The full profile: off for half, ramped over the next quarter.
+    assert_eq!((motion.start_step, motion.full_step), (500, 750));
+}
+
+#[test]
+fn only_the_mini_profile_changes_the_depth_unit_the_brightness_range_and_the_sigma_floor() {
+    use monodepth_repro::nn::pose::BRIGHTNESS_SCALE;
+    use monodepth_repro::train::config::{
+        MINI_BRIGHTNESS_SCALE, MINI_SIGMA_OFFSET, SIGMA_OFFSET, SIGMA_SCALE,
+    };
+    for profile in [TrainProfile::Smoke, TrainProfile::Mini, TrainProfile::Full] {
+        let mini = profile == TrainProfile::Mini;
+        let c4 = TrainConfig::resolve(&super::row("C4"), profile, DEFAULT_RUN_SEED).unwrap();
+        let UncertaintyTerm::On(form) = c4.plan.uncertainty else { panic!("C4 has sigma") };
+        let offset = if mini { MINI_SIGMA_OFFSET } else { SIGMA_OFFSET };
+        assert_eq!((form.scale, form.offset), (SIGMA_SCALE, offset), "{profile:?}");
+        let s3 = TrainConfig::resolve(&super::row("S3"), profile, DEFAULT_RUN_SEED).unwrap();
+        let scale = if mini { MINI_BRIGHTNESS_SCALE } else { BRIGHTNESS_SCALE };
+        assert_eq!(s3.plan.brightness, BrightnessTerm::Affine { weight: 1e-2, scale });
+        assert_eq!(s3.plan.brightness_scale(), scale, "{profile:?}");
+        let device = monodepth_repro::backend::default_device();
+        let model = monodepth_repro::train::model::Model::new(&s3, &device);
+        assert_eq!(model.pose.decoder.brightness_scale, scale, "the pose net gets the scale");
+        assert_eq!(
+            model.pose.decoder.translation_scale,
+            if mini { MINI_TRANSLATION_SCALE } else { 1.0 }
+        );
+        let r2 = TrainConfig::resolve(&super::row("R2"), profile, DEFAULT_RUN_SEED).unwrap();
+        let l2 = TrainConfig::resolve(&super::row("L2"), profile, DEFAULT_RUN_SEED).unwrap();
+        let start = mini.then_some(MINI_SIGMOID_START);
+        assert_eq!((s3.depth_head_start, r2.depth_head_start), (start, start), "{profile:?}");
+        assert_eq!(l2.depth_head_start, None, "softplus has no sigmoid to start");
+    }
+    // Paper values stay out of config.json, so the smoke and full configurations are as before.
+    let smoke = TrainConfig::resolve(&super::row("S3"), TrainProfile::Smoke, 2021).unwrap();
+    let text = serde_json::to_string(&smoke).unwrap();
+    for field in ["brightness_scale", "translation_scale", "depth_head_start"] {
+        assert!(!text.contains(field), "{field} in {text}");
+    }
 }
 
 #[test]
@@ -174,6 +218,13 @@ fn config_json_whose_switches_and_constants_disagree_is_refused() {
     assert!(e.contains("depth_encoder") && e.contains("ResNet18"), "{e}");
     let e = refused(&|v| v["settings"]["representation"] = "scaled_disparity".into());
     assert!(e.contains("depth_clamp"), "{e}");
+    let e = refused(&|v| v["depth_head_start"] = 1.5.into());
+    assert!(e.contains("depth_head_start") && e.contains("1.5"), "{e}");
+    // R4 has no brightness transform, so a brightness scale has nothing to scale.
+    let e = refused(&|v| v["loss"]["brightness_scale"] = 0.1.into());
+    assert!(e.contains("brightness_scale"), "{e}");
+    let e = refused(&|v| v["translation_scale"] = (-1.0).into());
+    assert!(e.contains("translation_scale") && e.contains("-1"), "{e}");
 }
 
 #[test]

@@ -111,7 +111,10 @@ fn a_part_the_plan_needs_but_the_predictions_lack_is_an_error_not_a_skip() {
     let outputs = outputs([5.0, 5.0], &device);
     let base = plan(OcclusionHandling::MinReprojection);
     let cases = [
-        (LossPlan { brightness: BrightnessTerm::Affine { weight: 1e-2 }, ..base }, "brightness"),
+        (
+            LossPlan { brightness: BrightnessTerm::Affine { weight: 1e-2, scale: 0.01 }, ..base },
+            "brightness",
+        ),
         (
             LossPlan {
                 uncertainty: UncertaintyTerm::On(

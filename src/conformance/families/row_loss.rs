@@ -56,8 +56,8 @@ use crate::train::config::{MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, Mot
 use crate::train::config::{OCCLUDED_PENALTY, UncertaintyConfig};
 use crate::train::loss::{LossInputs, kitti_camera, loss};
 use crate::train::plan::{
-    AutoMasking, BrightnessTerm, DepthRepresentation, LossPlan, MotionTerm, OcclusionHandling,
-    PhotometricTerm, Regularisers, UncertaintyTerm,
+    AutoMasking, BrightnessTerm, DepthRepresentation, LossConstants, LossPlan, MotionTerm,
+    OcclusionHandling, PhotometricTerm, Regularisers, UncertaintyTerm,
 };
 use crate::train::rows::find_rows;
 use crate::train::step::{BrightnessPair, ScaleOutputs, SourceOutputs, StepFrames, StepOutputs};
@@ -170,7 +170,11 @@ fn plan(args: &CaseArgs<'_>, scales: usize) -> Result<LossPlan> {
         representation: DepthRepresentation::Softplus { clamp: None },
         photometric,
         brightness: if on("brightness")? {
-            BrightnessTerm::Affine { weight: non_negative("brightness_weight")? }
+            // The scale lives in the pose net, which a case does not run: its a and b are inputs.
+            BrightnessTerm::Affine {
+                weight: non_negative("brightness_weight")?,
+                scale: crate::nn::pose::BRIGHTNESS_SCALE,
+            }
         } else {
             BrightnessTerm::Off
         },
@@ -419,7 +423,7 @@ fn plan_params(mut case: CaseSpec, plan: &LossPlan) -> CaseSpec {
     case = case.flag("auto_mask", matches!(plan.auto_mask, AutoMasking::On { .. }));
     case = match plan.brightness {
         BrightnessTerm::Off => case.choice("brightness", "off"),
-        BrightnessTerm::Affine { weight } => {
+        BrightnessTerm::Affine { weight, .. } => {
             case.choice("brightness", "affine").number("brightness_weight", weight)
         }
     };
@@ -523,7 +527,7 @@ fn transform(angle: f32, t: [f32; 3]) -> [f32; 16] {
 fn row_case(row: &str) -> CaseSpec {
     let (b, h, w) = (2usize, 16usize, 16usize);
     let settings = &find_rows(&[row.to_string()]).expect("a row of the tables")[0].settings;
-    let plan = LossPlan::resolve(settings, (0, 1));
+    let plan = LossPlan::resolve(settings, LossConstants::paper((0, 1)));
     let (name, mut rng) = random_case("row_loss", &format!("{row}-b{b}h{h}w{w}"));
     let rng = &mut rng;
     let device = crate::backend::default_device();
