@@ -67,11 +67,7 @@ impl PoseNetConfig {
     /// # Panics
     /// Unless `scale` is finite and positive.
     pub fn with_brightness_scale(mut self, scale: f64) -> Self {
-        assert!(
-            scale.is_finite() && scale > 0.0,
-            "with_brightness_scale: the scale must be finite and positive, found {scale}"
-        );
-        self.brightness_scale = scale;
+        self.brightness_scale = positive("with_brightness_scale", scale);
         self
     }
 
@@ -80,11 +76,7 @@ impl PoseNetConfig {
     /// # Panics
     /// Unless `factor` is finite and positive.
     pub fn with_translation_scale(mut self, factor: f64) -> Self {
-        assert!(
-            factor.is_finite() && factor > 0.0,
-            "with_translation_scale: the factor must be finite and positive, found {factor}"
-        );
-        self.translation_scale = factor;
+        self.translation_scale = positive("with_translation_scale", factor);
         self
     }
 
@@ -99,10 +91,25 @@ impl PoseNetConfig {
         );
         let encoder = self.encoder.init(device);
         let cin = encoder.num_ch_enc[4];
-        let mut decoder = PoseDecoder::new(cin, self.brightness, self.brightness_scale, device);
-        decoder.translation_scale = self.translation_scale;
+        let decoder = PoseDecoder {
+            brightness_scale: self.brightness_scale,
+            translation_scale: self.translation_scale,
+            ..PoseDecoder::new(cin, self.brightness, device)
+        };
         PoseNet { encoder, decoder }
     }
+}
+
+/// `value` when it is finite and positive.
+///
+/// # Panics
+/// Otherwise, naming `what`.
+fn positive(what: &str, value: f64) -> f64 {
+    assert!(
+        value.is_finite() && value > 0.0,
+        "{what}: expected a finite positive value, found {value}"
+    );
+    value
 }
 
 fn conv(cin: usize, cout: usize, k: usize, device: &Device) -> Conv2d {
@@ -135,7 +142,7 @@ pub struct PoseDecoder {
 }
 
 impl PoseDecoder {
-    fn new(cin: usize, brightness: BrightnessHead, brightness_scale: f64, device: &Device) -> Self {
+    fn new(cin: usize, brightness: BrightnessHead, device: &Device) -> Self {
         PoseDecoder {
             squeeze: conv(cin, 256, 1, device),
             pose0: conv(256, 256, 3, device),
@@ -149,7 +156,7 @@ impl PoseDecoder {
                         .init(device),
                 ),
             },
-            brightness_scale,
+            brightness_scale: BRIGHTNESS_SCALE,
             translation_scale: 1.0,
         }
     }
