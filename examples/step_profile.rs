@@ -40,8 +40,13 @@ fn main() -> anyhow::Result<()> {
         let started = std::time::Instant::now();
         let loss = step_loss(&model, &config, &frames, step)?.total();
         let grads = GradientsParams::from_grads(loss.backward(), &model);
+        let before_adam = std::time::Instant::now();
         model = optim.step(1e-4, model, grads);
-        eprintln!("step {i}: {:.3} s", started.elapsed().as_secs_f64());
+        eprintln!(
+            "step {i}: {:.3} s (adam {:.3} s)",
+            started.elapsed().as_secs_f64(),
+            before_adam.elapsed().as_secs_f64()
+        );
     }
     Ok(())
 }

@@ -1,12 +1,13 @@
 //! The monodepth2 depth decoder (reference-semantics 8.2) for any encoder's channels, with the
 //! output head chosen by the depth representation and an optional uncertainty channel.
 
+use super::conv_kernel::conv2d;
 use burn::module::Module;
 use burn::nn::PaddingConfig2d;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::tensor::activation::sigmoid;
 use burn::tensor::module::interpolate;
-use burn::tensor::ops::{InterpolateMode, InterpolateOptions, PadMode};
+use burn::tensor::ops::{InterpolateMode, InterpolateOptions};
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
@@ -94,7 +95,7 @@ fn conv3x3(cin: usize, cout: usize, device: &Device) -> Conv2d {
 }
 
 fn reflect_pad(x: Tensor<4>) -> Tensor<4> {
-    x.pad((1, 1, 1, 1), PadMode::Reflect)
+    super::pad_kernel::reflect_pad(x, 1)
 }
 
 /// ELU whose backward stays finite for every finite input.
@@ -119,10 +120,11 @@ fn reflect_pad(x: Tensor<4>) -> Tensor<4> {
 /// with every forward value finite. That was the divergence of the plain-disparity and
 /// softplus rows (`docs/notes.md`, "Before the warm-up"). The exponential here only sees
 /// `min(x, 0)` (DIFFERENCE(elu-own)).
+///
+/// On flex autodiff it runs as one op with the composition's values and gradients
+/// ([`super::elu_kernel`]).
 pub fn elu(x: Tensor<4>, alpha: f64) -> Tensor<4> {
-    let positive = x.clone().greater_elem(0.0);
-    let negative = x.clone().clamp_max(0.0).exp().sub_scalar(1.0).mul_scalar(alpha);
-    negative.mask_where(positive, x)
+    super::elu_kernel::elu(x, alpha)
 }
 
 /// monodepth2 `ConvBlock`: reflection pad 1, 3x3 convolution with bias, ELU.
@@ -140,7 +142,7 @@ impl ConvBlock {
     /// # Shapes
     /// `[B, C_in, H, W] -> [B, C_out, H, W]` (H, W >= 2)
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
-        elu(self.conv.forward(reflect_pad(x)), ELU_ALPHA)
+        elu(conv2d(&self.conv, reflect_pad(x)), ELU_ALPHA)
     }
 }
 
@@ -238,7 +240,7 @@ impl DepthDecoder {
             }
             x = self.upconv_1[i].forward(x);
             if i < NUM_SCALES {
-                let out = self.dispconv[i].forward(reflect_pad(x.clone()));
+                let out = conv2d(&self.dispconv[i], reflect_pad(x.clone()));
                 let raw = out.clone().narrow(1, 0, 1);
                 depth[i] = Some(match self.head {
                     DepthHead::Sigmoid => sigmoid(raw),

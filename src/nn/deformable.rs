@@ -19,6 +19,7 @@
 //! the weight in one batched matmul. All three compute the same function (tested against
 //! burn's kernel, values and gradients, in `tests/nn/deformable.rs`).
 
+use super::conv_kernel::conv2d;
 use burn::module::Module;
 use burn::nn::Initializer;
 use burn::nn::PaddingConfig2d;
@@ -82,7 +83,7 @@ impl DeformableOffsets {
     /// # Panics
     /// If `main` does not use symmetric explicit padding.
     pub fn forward(&self, main: &Conv2d, x: Tensor<4>) -> Tensor<4> {
-        let offset = self.conv.forward(x.clone());
+        let offset = conv2d(&self.conv, x.clone());
         let padding = match main.padding {
             PaddingConfig2d::Explicit(t, l, b, r) if t == b && l == r => [t, l],
             PaddingConfig2d::Valid => [0, 0],

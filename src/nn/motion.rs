@@ -12,6 +12,7 @@
 //!   (DIFFERENCE(network-details)).
 //! - The intrinsics head (unused unless `learn_intrinsics`) is not built.
 
+use super::conv_kernel::conv2d;
 use burn::module::{Module, Param};
 use burn::nn::PaddingConfig2d;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
@@ -133,9 +134,9 @@ impl RefineBlock {
                 .with_align_corners(true),
         );
         let c = Tensor::cat(vec![up.clone(), level], 1);
-        let a = relu(self.conv_a.forward(c.clone()));
-        let b = relu(self.conv_b2.forward(relu(self.conv_b1.forward(c))));
-        up + self.bottleneck.forward(Tensor::cat(vec![a, b], 1))
+        let a = relu(conv2d(&self.conv_a, c.clone()));
+        let b = relu(conv2d(&self.conv_b2, relu(conv2d(&self.conv_b1, c))));
+        up + conv2d(&self.bottleneck, Tensor::cat(vec![a, b], 1))
     }
 }
 
@@ -209,12 +210,12 @@ impl MotionNet {
         let mut levels = Vec::with_capacity(8);
         let mut x = input.clone();
         for conv in &self.encoder {
-            x = relu(conv.forward(x));
+            x = relu(conv2d(conv, x));
             levels.push(x.clone());
         }
         let bottleneck = x.mean_dim(3).mean_dim(2);
-        let background = self.background_motion.forward(bottleneck);
-        let mut field = self.residual_init.forward(background.clone());
+        let background = conv2d(&self.background_motion, bottleneck);
+        let mut field = conv2d(&self.residual_init, background.clone());
         levels.reverse();
         levels.push(input);
         for (block, level) in self.refine.iter().zip(levels) {

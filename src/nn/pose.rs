@@ -1,6 +1,7 @@
 //! The pose network: a two-frame ResNet-18 encoder and monodepth2's pose decoder
 //! (reference-semantics 8.1, 8.3), with an optional brightness head (2.5).
 
+use super::conv_kernel::conv2d;
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{Initializer, PaddingConfig2d};
@@ -165,16 +166,16 @@ impl PoseDecoder {
     /// `f4`: `[B, C, h, w]` -> pose `[B, 6]` (first prediction), brightness `[B, 2]` (x, y).
     pub fn forward(&self, f4: Tensor<4>) -> (Tensor<2>, Option<Tensor<2>>) {
         let batch = f4.dims()[0];
-        let x = relu(self.squeeze.forward(f4));
-        let x = relu(self.pose0.forward(x));
-        let hidden = relu(self.pose1.forward(x));
+        let x = relu(conv2d(&self.squeeze, f4));
+        let x = relu(conv2d(&self.pose0, x));
+        let hidden = relu(conv2d(&self.pose1, x));
         let spatial_mean = |t: Tensor<4>| {
             let channels = t.dims()[1];
             t.mean_dim(3).mean_dim(2).reshape([batch, channels])
         };
-        let pose = spatial_mean(self.pose2.forward(hidden.clone())).mul_scalar(POSE_SCALE);
+        let pose = spatial_mean(conv2d(&self.pose2, hidden.clone())).mul_scalar(POSE_SCALE);
         let pose = pose.narrow(1, 0, 6);
-        let brightness = self.brightness.as_ref().map(|conv| spatial_mean(conv.forward(hidden)));
+        let brightness = self.brightness.as_ref().map(|conv| spatial_mean(conv2d(conv, hidden)));
         (pose, brightness)
     }
 }

@@ -5,6 +5,7 @@
 //! state dict loads with only the batch-norm renaming and `downsample.0/1 -> downsample.conv/bn`
 //! (see [`crate::nn::weights`]).
 
+use super::conv_kernel::conv2d;
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{BatchNorm, BatchNormConfig, Initializer, PaddingConfig2d};
@@ -244,7 +245,7 @@ impl ResidualBlock {
     /// `[B, C_in, H, W] -> [B, C_out, H / stride, W / stride]`
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
         let identity = match &self.downsample {
-            Some(down) => down.bn.forward(down.conv.forward(x.clone())),
+            Some(down) => down.bn.forward(conv2d(&down.conv, x.clone())),
             None => x.clone(),
         };
         let out = apply_conv(&self.conv1, self.conv1_offset.as_ref(), x);
@@ -252,7 +253,7 @@ impl ResidualBlock {
         let out = apply_conv(&self.conv2, self.conv2_offset.as_ref(), out);
         let out = self.bn2.forward(out);
         let out = match (&self.conv3, &self.bn3) {
-            (Some(conv3), Some(bn3)) => bn3.forward(conv3.forward(relu(out))),
+            (Some(conv3), Some(bn3)) => bn3.forward(conv2d(conv3, relu(out))),
             _ => out,
         };
         relu(out + identity)
@@ -262,7 +263,7 @@ impl ResidualBlock {
 fn apply_conv(conv: &Conv2d, offsets: Option<&DeformableOffsets>, x: Tensor<4>) -> Tensor<4> {
     match offsets {
         Some(offsets) => offsets.forward(conv, x),
-        None => conv.forward(x),
+        None => conv2d(conv, x),
     }
 }
 
@@ -314,7 +315,7 @@ impl ResNetEncoder {
             3 * self.input_images
         );
         let x = images.sub_scalar(INPUT_MEAN).div_scalar(INPUT_STD);
-        let f0 = relu(self.bn1.forward(self.conv1.forward(x)));
+        let f0 = relu(self.bn1.forward(conv2d(&self.conv1, x)));
         let pooled = max_pool2d(
             f0.clone(),
             MaxPoolOptions::new([3, 3]).with_stride([2, 2]).with_padding([1, 1]),

@@ -4,6 +4,7 @@ mod counts;
 mod deformable;
 mod determinism;
 mod heads;
+mod kernels;
 mod pytorch_weights;
 mod shapes;
 mod weights;

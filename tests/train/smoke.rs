@@ -40,8 +40,9 @@ struct Pins {
 
 /// Relative tolerance of the first step's loss values: the same initial weights and batch on
 /// another SIMD family differ only in the rounding of f32 sums, which the DW-SSIM's small
-/// variances (c2 = 9e-6) amplify most. Measured between an AVX-512 Intel CPU (the value pins)
-/// and an AVX2 AMD EPYC: at most 1.05e-5 (S5), 8.8e-7 in the rows without DW-SSIM (R1).
+/// variances (c2 = 9e-6) amplify most. Measured between an AVX-512 Intel CPU (the value pins
+/// until 2026-12-18) and an AVX2 AMD EPYC: at most 1.05e-5 (S5), 8.8e-7 in the rows without
+/// DW-SSIM (R1).
 const FIRST_STEP_TOLERANCE: f64 = 5e-5;
 
 /// Relative tolerance of the later steps' losses and of the metrics: the first Adam step
