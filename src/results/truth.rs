@@ -150,10 +150,14 @@ pub struct OracleRun {
     pub metrics: RunMetrics,
     /// Its diagnostics (they hold the layout prior too), when recorded.
     pub diagnostics: Option<RunDiagnostics>,
+    /// Its `config.json` is not what its row, profile and choices resolve to now (a run of an
+    /// older configuration): listed, but not used as a reference.
+    pub stale: bool,
 }
 
 /// The oracle runs recorded beside a group: `results/<group>-exact-poses/<row>/` and
-/// `results/<group>-supervised/<row>/` that finished, in signal then folder order.
+/// `results/<group>-supervised/<row>/` that finished, in signal then folder order, each
+/// marked stale when it is of an older configuration.
 ///
 /// # Errors
 /// A finished oracle run whose `metrics.json` or `diagnostics.json` does not parse.
@@ -166,13 +170,14 @@ pub fn collect_oracles(results_dir: &Path, group: &str) -> Result<Vec<OracleRun>
             if !run.checksums().is_file() {
                 continue;
             }
+            let stale = run.state()? == crate::train::run_dir::RunState::Stale;
             let metrics: RunMetrics = read_json(&run.metrics())?;
             let diagnostics = if run.diagnostics().is_file() {
                 Some(read_json(&run.diagnostics())?)
             } else {
                 None
             };
-            out.push(OracleRun { signal, row: metrics.row.clone(), metrics, diagnostics });
+            out.push(OracleRun { signal, row: metrics.row.clone(), metrics, diagnostics, stale });
         }
     }
     Ok(out)
@@ -183,9 +188,11 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
 }
 
-/// The supervised oracle the gap is measured to: M3's when recorded, else the first.
+/// The supervised oracle the gap is measured to: M3's when recorded, else the first (of the
+/// current configuration: stale runs are never a reference).
 pub fn gap_reference(oracles: &[OracleRun]) -> Option<&RunMetrics> {
-    let supervised = || oracles.iter().filter(|o| o.signal == TrainingSignal::SupervisedDepth);
+    let supervised =
+        || oracles.iter().filter(|o| o.signal == TrainingSignal::SupervisedDepth && !o.stale);
     supervised().find(|o| o.row == "M3").or_else(|| supervised().next()).map(|o| &o.metrics)
 }
 
@@ -215,25 +222,33 @@ pub fn render_references(
     let line =
         |name: &str, e: &DepthErrors| format!("| {name} | {:.3} | {:.3} |\n", e.abs_rel, e.a1);
     out.push_str(&line("constant depth", &constant));
-    let layout = diagnostics.iter().chain(oracles.iter().filter_map(|o| o.diagnostics.as_ref()));
+    let current = || oracles.iter().filter(|o| !o.stale);
+    let layout = diagnostics.iter().chain(current().filter_map(|o| o.diagnostics.as_ref()));
     if let Some(d) = layout.into_iter().next() {
         out.push_str(&line(
             "layout prior (per-pixel mean of the training ground truth)",
             &d.layout_prior,
         ));
     }
-    for OracleRun { signal, row, metrics: m, .. } in oracles {
+    for OracleRun { signal, row, metrics: m, stale, .. } in oracles {
         let what = match signal {
             TrainingSignal::ExactPoses => "exact-pose oracle",
             TrainingSignal::SupervisedDepth => "supervised oracle",
             TrainingSignal::SelfSupervised => continue,
         };
-        out.push_str(&line(&format!("{what} ({row}, {} steps)", m.steps), &m.metrics));
+        if *stale {
+            out.push_str(&format!(
+                "| {what} ({row}): stale, run with an older configuration, not shown | | |\n"
+            ));
+        } else {
+            out.push_str(&line(&format!("{what} ({row}, {} steps)", m.steps), &m.metrics));
+        }
     }
     match gap_reference(oracles) {
         None => out.push_str(
-            "\nNo supervised oracle is recorded yet (`reproduce M3 --reference supervised`), so \
-             the share of the constant-to-oracle gap that each row closes is not shown.\n",
+            "\nNo supervised oracle of this configuration is recorded yet (`reproduce M3 \
+             --reference supervised`), so the share of the constant-to-oracle gap that each \
+             row closes is not shown.\n",
         ),
         Some(oracle) => {
             out.push_str(&format!(

@@ -92,7 +92,10 @@ fn report_draws_byte_identical_figures_from_the_records_alone() {
     // The reference points, the depth against the bounds (both rows are plain disparity
     // clamped to [1, 100]) and R1's curve (points at steps 0, 1, 2) are in the section.
     assert!(section.contains("| layout prior (per-pixel mean of the training ground truth) |"));
-    assert!(section.contains("No supervised oracle is recorded yet"), "{section}");
+    assert!(
+        section.contains("No supervised oracle of this configuration is recorded yet"),
+        "{section}"
+    );
     assert!(section.contains("| R0 | 1 | 100 |"), "{section}");
     for step in 0..=2 {
         assert!(section.contains(&format!("| R1 | {step} |")), "curve point {step}: {section}");

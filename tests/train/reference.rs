@@ -3,7 +3,8 @@
 
 use burn::tensor::{Tensor, TensorData};
 use monodepth_repro::backend::default_device;
-use monodepth_repro::results::truth::gap_closed;
+use monodepth_repro::results::report::collect;
+use monodepth_repro::results::truth::{collect_oracles, gap_closed, render_references};
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainingSignal};
 use monodepth_repro::train::oracle::SKY_DEPTH_M;
 use monodepth_repro::train::run::{Checkpoints, run_dir, run_is_current};
@@ -49,6 +50,32 @@ fn the_oracles_train_on_the_synthetic_truth_into_their_own_groups() {
     )
     .unwrap();
     assert!(!paper_config.contains("signal"), "{paper_config}");
+    // Both oracles are references of this configuration; the same folders read as records.
+    let oracles = collect_oracles(runs.path(), "smoke").unwrap();
+    assert_eq!(oracles.len(), 2);
+    assert!(oracles.iter().all(|o| !o.stale), "{oracles:?}");
+    let rows = collect(runs.path(), "smoke").unwrap();
+    let section = render_references(&rows, &[], &oracles);
+    assert!(section.contains("| supervised oracle (S2, 2 steps) |"), "{section}");
+    assert!(section.contains("Share of the gap"), "{section}");
+    // A supervised oracle of an older configuration is listed as stale and is no reference.
+    let config_path = runs.path().join("smoke-supervised/S2/config.json");
+    let stored = std::fs::read_to_string(&config_path).unwrap();
+    let older = stored.replacen("\"ssim_weight\": 0.85", "\"ssim_weight\": 0.8", 1);
+    assert_ne!(older, stored, "the stored configuration names its SSIM weight");
+    std::fs::write(&config_path, older).unwrap();
+    let oracles = collect_oracles(runs.path(), "smoke").unwrap();
+    let stale: Vec<bool> = oracles.iter().map(|o| o.stale).collect();
+    assert_eq!(stale, [false, true], "exact-pose current, supervised stale");
+    let section = render_references(&rows, &[], &oracles);
+    assert!(
+        section.contains(
+            "| supervised oracle (S2): stale, run with an older configuration, not shown | | |"
+        ),
+        "{section}"
+    );
+    assert!(section.contains("No supervised oracle of this configuration"), "{section}");
+    assert!(!section.contains("Share of the gap"), "{section}");
 }
 
 #[test]
