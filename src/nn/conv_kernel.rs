@@ -112,6 +112,10 @@ fn fill_row(g: &Geometry, tap: usize, plane: &[f32], dst: &mut [f32]) {
     let (ki, kj) = (tap / g.kernel[1], tap % g.kernel[1]);
     let (rows, first_row) = valid_range(g, 0, ki);
     let (cols, first_col) = valid_range(g, 1, kj);
+    if cols.is_empty() {
+        // Every column of this tap is padding (its first input column may lie past the end).
+        return;
+    }
     for (n, oy) in rows.enumerate() {
         let iy = first_row + n * g.stride[0];
         let line = &plane[iy * g.width..(iy + 1) * g.width];
@@ -132,6 +136,10 @@ fn fold_row(g: &Geometry, tap: usize, src: &[f32], plane: &mut [f32]) {
     let (ki, kj) = (tap / g.kernel[1], tap % g.kernel[1]);
     let (rows, first_row) = valid_range(g, 0, ki);
     let (cols, first_col) = valid_range(g, 1, kj);
+    if cols.is_empty() {
+        // Every column of this tap is padding (its first input column may lie past the end).
+        return;
+    }
     for (n, oy) in rows.enumerate() {
         let iy = first_row + n * g.stride[0];
         let line = &mut plane[iy * g.width..(iy + 1) * g.width];

@@ -203,9 +203,22 @@ const NETWORK_LAYERS: [Layer; 6] = [
     },
 ];
 
+/// Layers proptest found a failure on (kept as cases of their own): a dilated tap whose every
+/// column falls in the padding, its first input column past the end of the row.
+const FOUND_LAYERS: [Layer; 1] = [Layer {
+    batch: 1,
+    channels: [1, 1],
+    size: [3, 2],
+    kernel: [1, 3],
+    stride: [1, 1],
+    padding: [0, 1, 0, 2],
+    dilation: [1, 2],
+    bias: false,
+}];
+
 #[test]
 fn the_convolution_kernel_equals_burn_on_the_networks_layers() {
-    for layer in NETWORK_LAYERS {
+    for layer in NETWORK_LAYERS.into_iter().chain(FOUND_LAYERS) {
         let (ours, burns) = (layer.run(true), layer.run(false));
         for (what, (a, b)) in
             ["values", "x grad", "weight grad", "bias grad"].iter().zip(ours.iter().zip(&burns))
