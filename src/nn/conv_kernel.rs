@@ -28,6 +28,7 @@ use burn_autodiff::grads::Gradients;
 use burn_autodiff::ops::{Backward, NodeGuard, Ops, OpsKind};
 use burn_flex::{Flex, FlexTensor};
 use rayon::prelude::*;
+use std::ops::Range;
 use std::sync::Arc;
 
 /// Shapes and options of one call (groups are always 1 here).
@@ -96,7 +97,7 @@ impl Geometry {
 
 /// The output indices `o` in `0..out` whose input position `o s + k d - pad` along
 /// dimension `i` lies inside the input, and that position's value at the first of them.
-fn valid_range(g: &Geometry, i: usize, k: usize) -> (std::ops::Range<usize>, usize) {
+fn valid_range(g: &Geometry, i: usize, k: usize) -> (Range<usize>, usize) {
     let (stride, size) = (g.stride[i], if i == 0 { g.height } else { g.width });
     let offset = (k * g.dilation[i]) as isize - g.padding[i].0 as isize;
     let first = if offset >= 0 { 0 } else { (-offset) as usize }.div_ceil(stride);
@@ -105,17 +106,20 @@ fn valid_range(g: &Geometry, i: usize, k: usize) -> (std::ops::Range<usize>, usi
     (first..end, (first as isize * stride as isize + offset).max(0) as usize)
 }
 
+/// The output rows and columns that tap `tap` of the kernel reads inside the input, with the
+/// input row and column of the first of each; `None` when every column of the tap is padding
+/// (its first input column may then lie past the end of the row).
+fn tap_window(g: &Geometry, tap: usize) -> Option<(Range<usize>, usize, Range<usize>, usize)> {
+    let (rows, first_row) = valid_range(g, 0, tap / g.kernel[1]);
+    let (cols, first_col) = valid_range(g, 1, tap % g.kernel[1]);
+    (!cols.is_empty()).then_some((rows, first_row, cols, first_col))
+}
+
 /// Row `(c, tap)` of the columns of one image, from its channel plane `[H, W]`: the input at
 /// tap `(i, j)` of every output pixel, into `dst` (`H_out W_out` values, zeros left where the
 /// tap falls in the padding).
 fn fill_row(g: &Geometry, tap: usize, plane: &[f32], dst: &mut [f32]) {
-    let (ki, kj) = (tap / g.kernel[1], tap % g.kernel[1]);
-    let (rows, first_row) = valid_range(g, 0, ki);
-    let (cols, first_col) = valid_range(g, 1, kj);
-    if cols.is_empty() {
-        // Every column of this tap is padding (its first input column may lie past the end).
-        return;
-    }
+    let Some((rows, first_row, cols, first_col)) = tap_window(g, tap) else { return };
     for (n, oy) in rows.enumerate() {
         let iy = first_row + n * g.stride[0];
         let line = &plane[iy * g.width..(iy + 1) * g.width];
@@ -133,13 +137,7 @@ fn fill_row(g: &Geometry, tap: usize, plane: &[f32], dst: &mut [f32]) {
 /// Adds row `(c, tap)` of one image's columns gradient (`src`, `H_out W_out` values) onto its
 /// channel plane's gradient, output pixels in ascending order.
 fn fold_row(g: &Geometry, tap: usize, src: &[f32], plane: &mut [f32]) {
-    let (ki, kj) = (tap / g.kernel[1], tap % g.kernel[1]);
-    let (rows, first_row) = valid_range(g, 0, ki);
-    let (cols, first_col) = valid_range(g, 1, kj);
-    if cols.is_empty() {
-        // Every column of this tap is padding (its first input column may lie past the end).
-        return;
-    }
+    let Some((rows, first_row, cols, first_col)) = tap_window(g, tap) else { return };
     for (n, oy) in rows.enumerate() {
         let iy = first_row + n * g.stride[0];
         let line = &mut plane[iy * g.width..(iy + 1) * g.width];

@@ -141,67 +141,35 @@ proptest! {
 /// 1x1 with bias; each on a small image; and a map large enough for one product per image
 /// (at least 2048 output pixels and 16 output channels).
 const NETWORK_LAYERS: [Layer; 6] = [
-    Layer {
-        batch: 2,
-        channels: [6, 8],
-        size: [16, 20],
-        kernel: [7, 7],
-        stride: [2, 2],
-        padding: [3, 3, 3, 3],
-        dilation: [1, 1],
-        bias: false,
-    },
-    Layer {
-        batch: 2,
-        channels: [8, 8],
-        size: [8, 10],
-        kernel: [3, 3],
-        stride: [1, 1],
-        padding: [1, 1, 1, 1],
-        dilation: [1, 1],
-        bias: false,
-    },
-    Layer {
-        batch: 2,
-        channels: [8, 16],
-        size: [8, 10],
-        kernel: [1, 1],
-        stride: [2, 2],
-        padding: [0, 0, 0, 0],
-        dilation: [1, 1],
-        bias: false,
-    },
-    Layer {
-        batch: 3,
-        channels: [5, 1],
-        size: [10, 12],
-        kernel: [3, 3],
-        stride: [1, 1],
-        padding: [0, 0, 0, 0],
-        dilation: [1, 1],
-        bias: true,
-    },
-    Layer {
-        batch: 2,
-        channels: [16, 12],
-        size: [2, 7],
-        kernel: [1, 1],
-        stride: [1, 1],
-        padding: [0, 0, 0, 0],
-        dilation: [1, 1],
-        bias: true,
-    },
-    Layer {
-        batch: 2,
-        channels: [3, 16],
-        size: [48, 50],
-        kernel: [3, 3],
-        stride: [1, 1],
-        padding: [1, 1, 1, 1],
-        dilation: [1, 1],
-        bias: true,
-    },
+    square(2, [6, 8], [16, 20], 7, 2, 3, false),
+    square(2, [8, 8], [8, 10], 3, 1, 1, false),
+    square(2, [8, 16], [8, 10], 1, 2, 0, false),
+    square(3, [5, 1], [10, 12], 3, 1, 0, true),
+    square(2, [16, 12], [2, 7], 1, 1, 0, true),
+    square(2, [3, 16], [48, 50], 3, 1, 1, true),
 ];
+
+/// A layer with a square kernel, stride and padding on every side, and no dilation.
+const fn square(
+    batch: usize,
+    channels: [usize; 2],
+    size: [usize; 2],
+    kernel: usize,
+    stride: usize,
+    padding: usize,
+    bias: bool,
+) -> Layer {
+    Layer {
+        batch,
+        channels,
+        size,
+        kernel: [kernel; 2],
+        stride: [stride; 2],
+        padding: [padding; 4],
+        dilation: [1, 1],
+        bias,
+    }
+}
 
 /// Layers proptest found a failure on (kept as cases of their own): a dilated tap whose every
 /// column falls in the padding, its first input column past the end of the row.
@@ -292,16 +260,7 @@ fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 
 #[test]
 fn the_convolution_kernel_gives_the_same_bits_on_one_and_two_threads() {
-    let layer = Layer {
-        batch: 3,
-        channels: [16, 24],
-        size: [24, 40],
-        kernel: [3, 3],
-        stride: [1, 1],
-        padding: [1, 1, 1, 1],
-        dilation: [1, 1],
-        bias: true,
-    };
+    let layer = square(3, [16, 24], [24, 40], 3, 1, 1, true);
     // The first is split over the batch, the second has one product per image.
     for layer in [layer, NETWORK_LAYERS[5]] {
         let run = |threads| on_threads(threads, || layer.run(true).map(|v| bits(&v)));
