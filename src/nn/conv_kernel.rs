@@ -1,15 +1,16 @@
 //! A 2-D convolution whose backward is its own: the weight's gradient and the input's
 //! gradient as matrix products (through the `gemm` crate burn itself uses), the input's
-//! gradient folded back by col2im; the forward pass as one matrix product per image, keeping
-//! its columns for the backward pass.
+//! gradient folded back by col2im; the forward pass as matrix products of the batch's im2col
+//! columns (one per image or one over the batch, `Split`), keeping the columns for the
+//! backward pass.
 //!
 //! # Why
 //! burn 0.22's autodiff computes a convolution's input gradient on flex as a transposed
 //! convolution and its weight gradient as another convolution with the batch as channels;
 //! together they take 3.3 times the forward pass (a 64-channel 3x3 layer at `[4, 64, 32,
 //! 112]`: 13.6 ms forward, 44.5 ms backward on the development machine), where two matrix
-//! products of the forward's size need about twice. `docs/notes.md` (2026-12-18, "the
-//! convolution's own backward") has the measurements.
+//! products of the forward's size need about twice. `docs/notes.md` (2026-12-18, session 15,
+//! "the networks' own kernels") has the measurements.
 //!
 //! # Determinism
 //! The matrix products are gemm's, which splits the output between threads and sums every
