@@ -253,9 +253,6 @@ fn matmul(
     dst
 }
 
-/// The batch's columns, kept from the forward pass for the backward one.
-type Columns = Option<Arc<Vec<f32>>>;
-
 /// How a layer's matrix products are split between threads: one product per image (each on
 /// one thread) for large maps with many channels, one product over the whole batch (gemm
 /// splitting it) otherwise. Measured on the development machine (2026-12-18, `docs/notes.md`):
@@ -279,14 +276,13 @@ impl Geometry {
 
 /// The output `[B, C_out, H_out, W_out]` of the input `[B, C, H, W]`, the weight
 /// `[C_out, C, kh, kw]` and the bias, as `W [C_out, C kh kw] x columns` (per image or over
-/// the batch, [`Split`]), with the columns when `keep` (for the backward pass).
+/// the batch, [`Split`]), and the columns (for the backward pass).
 fn forward_values(
     g: &Geometry,
     x: &[f32],
     weight: &[f32],
     bias: Option<&[f32]>,
-    keep: bool,
-) -> (Vec<f32>, Columns) {
+) -> (Vec<f32>, Vec<f32>) {
     let (rows, pixels, cout) = (g.rows(), g.pixels_out(), g.channels_out);
     let width = g.batch * pixels;
     let cols = columns(g, x);
@@ -317,7 +313,7 @@ fn forward_values(
             swap_batch(&out, [g.batch, cout, pixels], true)
         }
     };
-    (out, keep.then(|| Arc::new(cols)))
+    (out, cols)
 }
 
 const SINGLE: gemm::Parallelism = gemm::Parallelism::None;
@@ -325,24 +321,15 @@ const SHARED: gemm::Parallelism = gemm::Parallelism::Rayon(0);
 
 /// The gradients of the input `[B, C, H, W]`, the weight `[C_out, C, kh, kw]` and the bias
 /// `[C_out]`, all contiguous row-major, from the output's gradient `[B, C_out, H_out, W_out]`
-/// and the forward pass's columns (recomputed from `x` when not kept).
+/// and the forward pass's columns `cols`.
 fn backward_values(
     g: &Geometry,
-    x: &[f32],
-    kept: Option<&[f32]>,
+    cols: &[f32],
     weight: &[f32],
     grad: &[f32],
 ) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     let (rows, pixels, cout) = (g.rows(), g.pixels_out(), g.channels_out);
     let width = g.batch * pixels;
-    let owned;
-    let cols = match kept {
-        Some(kept) => kept,
-        None => {
-            owned = columns(g, x);
-            &owned
-        }
-    };
     let bias_grad = (0..cout)
         .into_par_iter()
         .map(|o| {
@@ -413,17 +400,16 @@ fn tensor(values: Vec<f32>, shape: Vec<usize>) -> FlexTensor {
     FlexTensor::from_data(TensorData::new(values, shape))
 }
 
-/// The forward pass on flex tensors, with the columns when `keep`.
+/// The forward pass on flex tensors, and the columns.
 fn forward(
     g: &Geometry,
     x: &FlexTensor,
     weight: &FlexTensor,
     bias: Option<&FlexTensor>,
-    keep: bool,
-) -> (FlexTensor, Columns) {
+) -> (FlexTensor, Vec<f32>) {
     let (x, weight, bias) = (contiguous(x), contiguous(weight), bias.map(contiguous));
-    let (out, kept) = forward_values(g, slice(&x), slice(&weight), bias.as_ref().map(slice), keep);
-    (tensor(out, vec![g.batch, g.channels_out, g.out[0], g.out[1]]), kept)
+    let (out, cols) = forward_values(g, slice(&x), slice(&weight), bias.as_ref().map(slice));
+    (tensor(out, vec![g.batch, g.channels_out, g.out[0], g.out[1]]), cols)
 }
 
 type NodeId = burn_autodiff::NodeId;
@@ -431,9 +417,9 @@ type AdTensor = <Autodiff<Flex> as burn::backend::BackendTypes>::FloatTensorPrim
 
 #[derive(Debug, Clone)]
 struct ConvState {
-    x: NodeId,
     weight: NodeId,
-    kept: Columns,
+    /// The batch's columns from the forward pass (all the backward needs of x).
+    columns: Arc<Vec<f32>>,
     geometry: Geometry,
 }
 
@@ -444,12 +430,10 @@ fn gradients(
     checkpointer: &mut Checkpointer,
 ) -> [FlexTensor; 3] {
     let g = state.geometry;
-    let x = contiguous(&checkpointer.retrieve_node_output::<FlexTensor>(state.x));
     let weight = contiguous(&checkpointer.retrieve_node_output::<FlexTensor>(state.weight));
     let grad = contiguous(&grad);
-    let kept = state.kept.as_deref().map(Vec::as_slice);
     let (x_grad, weight_grad, bias_grad) =
-        backward_values(&g, slice(&x), kept, slice(&weight), slice(&grad));
+        backward_values(&g, &state.columns, slice(&weight), slice(&grad));
     [
         tensor(x_grad, vec![g.batch, g.channels, g.height, g.width]),
         tensor(weight_grad, vec![g.channels_out, g.channels, g.kernel[0], g.kernel[1]]),
@@ -491,17 +475,16 @@ fn tracked<const N: usize>(
     let bias_value = bias.map(|b| b.primitive());
     match ConvBackward::<N>.prepare::<NoCheckpointing>(nodes).compute_bound().stateful() {
         OpsKind::Tracked(mut prep) => {
-            let (out, kept) = forward(&g, x.primitive(), weight.primitive(), bias_value, true);
+            let (out, columns) = forward(&g, x.primitive(), weight.primitive(), bias_value);
             let state = ConvState {
-                x: prep.checkpoint(x),
                 weight: prep.checkpoint(weight),
-                kept,
+                columns: Arc::new(columns),
                 geometry: g,
             };
             prep.finish(state, out)
         }
         OpsKind::UnTracked(prep) => {
-            prep.finish(forward(&g, x.primitive(), weight.primitive(), bias_value, false).0)
+            prep.finish(forward(&g, x.primitive(), weight.primitive(), bias_value).0)
         }
     }
 }
@@ -586,11 +569,9 @@ pub fn conv2d(conv: &Conv2d, x: Tensor<4>) -> Tensor<4> {
         bias.map(|b| b.try_into_primitive::<Flex>()),
     );
     match plain {
-        (Ok(px), Ok(pw), None) => {
-            Tensor::from_primitive::<Flex>(forward(&g, &px, &pw, None, false).0)
-        }
+        (Ok(px), Ok(pw), None) => Tensor::from_primitive::<Flex>(forward(&g, &px, &pw, None).0),
         (Ok(px), Ok(pw), Some(Ok(pb))) => {
-            Tensor::from_primitive::<Flex>(forward(&g, &px, &pw, Some(&pb), false).0)
+            Tensor::from_primitive::<Flex>(forward(&g, &px, &pw, Some(&pb)).0)
         }
         _ => conv.forward(x),
     }
