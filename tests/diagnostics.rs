@@ -1,8 +1,46 @@
 //! Truth diagnostics on hand-made cases whose answers are counted by hand.
 
+use monodepth_repro::data::drive_files::{read_camera_positions, read_exposure};
 use monodepth_repro::diagnostics::{
-    DepthBounds, depth_edges, mask_agreement, region_errors, saturation,
+    DepthBounds, FrameClass, depth_edges, frame_class, mask_agreement, region_errors, saturation,
 };
+
+#[test]
+fn frame_classes_follow_the_exposures_of_the_triplet_and_the_cameras_motion() {
+    // Five frames: the camera stands still over frames 1-3, then moves 1 m per frame; only
+    // frame 4 has another exposure.
+    let positions =
+        [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0005], [0.0, 0.0, 1.0]];
+    let exposures = [(1.0, 0.0), (1.0, 0.0), (1.0, 0.0), (1.0, 0.0), (1.1, -0.02)];
+    let class = |f| frame_class(&positions, &exposures, f);
+    assert_eq!(class(1), Some(FrameClass { exposure_change: false, camera_still: true }));
+    // 0.5 mm from frame 1 to 3: still; frame 4 is frame 3's neighbour.
+    assert_eq!(class(2), Some(FrameClass { exposure_change: false, camera_still: true }));
+    assert_eq!(class(3), Some(FrameClass { exposure_change: true, camera_still: false }));
+    assert_eq!(class(0), None, "no frame before");
+    assert_eq!(class(4), None, "no frame after");
+    assert_eq!(frame_class(&positions, &exposures[..3], 2), None, "exposures too short");
+}
+
+#[test]
+fn the_drive_files_read_back_and_a_damaged_line_names_the_file_and_the_line() {
+    let root = tempfile::tempdir().unwrap();
+    let folder = "2030_01_01/2030_01_01_drive_0001_sync";
+    let dir = root.path().join(folder);
+    std::fs::create_dir_all(&dir).unwrap();
+    assert_eq!(read_camera_positions(root.path(), folder).unwrap(), None, "real KITTI: absent");
+    assert_eq!(read_exposure(root.path(), folder).unwrap(), None);
+    std::fs::write(dir.join("poses_02.txt"), "1 0 0 0.5 0 1 0 -1 0 0 1 2\n").unwrap();
+    std::fs::write(dir.join("exposure_02.txt"), "1 0\n1.25 -0.05\n").unwrap();
+    assert_eq!(read_camera_positions(root.path(), folder).unwrap(), Some(vec![[0.5, -1.0, 2.0]]));
+    assert_eq!(read_exposure(root.path(), folder).unwrap(), Some(vec![(1.0, 0.0), (1.25, -0.05)]));
+    std::fs::write(dir.join("poses_02.txt"), "1 0 0 0.5 0 1 0 -1 0 0 1 2\n1 0 0 x\n").unwrap();
+    let e = read_camera_positions(root.path(), folder).unwrap_err().to_string();
+    assert!(e.contains("poses_02.txt") && e.contains("line 2") && e.contains("12 numbers"), "{e}");
+    std::fs::write(dir.join("exposure_02.txt"), "0 0.1\n").unwrap();
+    let e = read_exposure(root.path(), folder).unwrap_err().to_string();
+    assert!(e.contains("exposure_02.txt") && e.contains("gain > 0"), "{e}");
+}
 
 #[test]
 fn mask_agreement_counts_the_four_cases_and_scores_them() {

@@ -21,12 +21,14 @@
 //! | [`kitti_format`], [`layout`], [`splits`] | KITTI file formats, directory layout, split files |
 //! | [`generate`], [`manifest`], [`io`] | writing a dataset atomically, its sha256 manifest |
 //! | [`truth`] | exact per-frame ground truth for geometry tests |
+//! | [`drive_files`] | the per-drive pose and exposure files, read back (synthetic only) |
 //! | [`loader`], [`image`], [`resize`], [`augment`] | samples and batches for training and evaluation |
 //! | [`preview`], [`commands`] | colour-mapped previews; the `data` commands |
 
 pub mod augment;
 pub mod camera;
 pub mod commands;
+pub mod drive_files;
 pub mod generate;
 pub mod image;
 pub mod io;

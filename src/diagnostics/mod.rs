@@ -8,13 +8,16 @@
 //! | module | what |
 //! |---|---|
 //! | [`agreement`] | precision, recall and IoU of a predicted mask against a true one |
+//! | [`frames`] | the frames with an exposure change, and those where the camera stands still |
 //! | [`regions`] | depth errors inside and outside a region; depth edges as a region |
 //! | [`saturation`] | the share of predicted depth at a representation's bounds, its median |
 
 pub mod agreement;
+pub mod frames;
 pub mod regions;
 pub mod saturation;
 
 pub use agreement::{MaskAgreement, mask_agreement};
+pub use frames::{FrameClass, STILL_TRANSLATION, frame_class};
 pub use regions::{RegionErrors, depth_edges, region_errors};
 pub use saturation::{BOUND_TOLERANCE, DepthBounds, Saturation, saturation};

@@ -21,9 +21,11 @@ pub fn render_components(diagnostics: &[RunDiagnostics]) -> String {
          renderings (from the rendered exposure), the share of pairs with |b| at its bound and \
          the correlation of b with the truth; the share of pixels with Sigma within 5% of its \
          floor and the median Sigma; the motion map's mean length on moving-object and on \
-         static pixels against the camera translation, and the share of steps it was on:\n\n\
-         | row | \\|b\\| ours / true | \\|ln a\\| ours / true | b at bound | corr(b, b*) | Sigma at floor | median Sigma | motion moving / static | camera | motion on |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+         static pixels against the camera translation, the share of steps it was on, and the \
+         map as a mask (length above a tenth of the mean camera translation) against the true \
+         moving mask, as precision / recall / IoU:\n\n\
+         | row | \\|b\\| ours / true | \\|ln a\\| ours / true | b at bound | corr(b, b*) | Sigma at floor | median Sigma | motion moving / static | camera | motion on | motion vs moving mask P / R / IoU |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (row, c) in with {
         let (bias, gain, bound, corr) = match &c.brightness {
@@ -43,16 +45,27 @@ pub fn render_components(diagnostics: &[RunDiagnostics]) -> String {
             Some(u) => (format!("{:.0}%", 100.0 * u.floor_share), format!("{:.3}", u.median_sigma)),
             None => ("-".into(), "-".into()),
         };
-        let (motion, camera, on) = match &c.motion {
+        let (motion, camera, on, agreement) = match &c.motion {
             Some(m) => (
                 format!("{} / {:.4}", opt(m.moving_mean, 4), m.static_mean),
                 format!("{:.4}", m.camera_translation_mean),
                 format!("{:.0}%", 100.0 * m.active_step_share),
+                m.agreement.map_or_else(
+                    || "-".to_string(),
+                    |a| {
+                        format!(
+                            "{} / {} / {}",
+                            opt(a.precision(), 2),
+                            opt(a.recall(), 2),
+                            opt(a.iou(), 2)
+                        )
+                    },
+                ),
             ),
-            None => ("-".into(), "-".into(), "-".into()),
+            None => ("-".into(), "-".into(), "-".into(), "-".into()),
         };
         out.push_str(&format!(
-            "| {row} | {bias} | {gain} | {bound} | {corr} | {floor} | {median} | {motion} | {camera} | {on} |\n"
+            "| {row} | {bias} | {gain} | {bound} | {corr} | {floor} | {median} | {motion} | {camera} | {on} | {agreement} |\n"
         ));
     }
     out

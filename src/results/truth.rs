@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use crate::diagnostics::RegionErrors;
 use crate::error::{Error, Result};
 use crate::ops::metrics::DepthErrors;
 use crate::results::report::RowResult;
@@ -93,20 +94,32 @@ pub fn render_regions(diagnostics: &[RunDiagnostics]) -> String {
     }
     let mut out = String::from(
         "Truth diagnostics (test pixels pooled over images, each image median-scaled as scored): \
-         abs_rel on moving objects vs static pixels, and within one pixel of a true depth edge \
-         (ratio > 1.1, where occlusions happen) vs elsewhere; pixel counts in brackets:\n\n\
-         | row | moving | static | at depth edges | elsewhere |\n|---|---|---|---|---|\n",
+         abs_rel on moving objects vs static pixels, within one pixel of a true depth edge \
+         (ratio > 1.1, where occlusions happen) vs elsewhere, on the images whose frame triplet \
+         has an exposure change vs the others, and on the images where the camera stands still \
+         (it moves < 1 mm from t-1 to t+1) vs the others; pixel counts in brackets (`-`: none, \
+         or a run recorded before that diagnostic):\n\n\
+         | row | moving | static | at depth edges | elsewhere | exposure change | none | camera still | camera moving |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
     );
     let cell = |e: Option<DepthErrors>, n: usize| {
         e.map_or_else(|| format!("- ({n})"), |e| format!("{:.3} ({n})", e.abs_rel))
     };
+    let pair = |r: Option<RegionErrors>| match r {
+        Some(r) => {
+            format!("{} | {}", cell(r.inside, r.inside_pixels), cell(r.outside, r.outside_pixels))
+        }
+        None => "- | -".to_string(),
+    };
     for (row, r) in with {
         out.push_str(&format!(
-            "| {row} | {} | {} | {} | {} |\n",
+            "| {row} | {} | {} | {} | {} | {} | {} |\n",
             cell(r.moving.inside, r.moving.inside_pixels),
             cell(r.moving.outside, r.moving.outside_pixels),
             cell(r.depth_edges.inside, r.depth_edges.inside_pixels),
-            cell(r.depth_edges.outside, r.depth_edges.outside_pixels)
+            cell(r.depth_edges.outside, r.depth_edges.outside_pixels),
+            pair(r.exposure_change),
+            pair(r.camera_still)
         ));
     }
     out

@@ -23,11 +23,12 @@ use std::path::Path;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
-use crate::data::layout::{exposure_path, moving_mask_path};
+use crate::data::drive_files::read_exposure;
+use crate::data::layout::moving_mask_path;
 use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
 use crate::data::split_files::SplitFiles;
-use crate::diagnostics::BOUND_TOLERANCE;
-use crate::error::{Error, Result};
+use crate::diagnostics::{BOUND_TOLERANCE, MaskAgreement};
+use crate::error::Result;
 use crate::host::HostTensor;
 use crate::train::config::TrainConfig;
 use crate::train::model::Model;
@@ -96,30 +97,16 @@ pub struct MotionActivity {
     pub static_mean: f64,
     /// Mean length of the pose net's camera translation, for scale.
     pub camera_translation_mean: f64,
+    /// The map as a mask against the moving mask: a pixel is predicted moving when its
+    /// residual translation is longer than [`MOTION_MASK_SHARE`] of the mean camera
+    /// translation (`None`: no masks; absent in runs recorded before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agreement: Option<MaskAgreement>,
 }
 
-/// Per-frame `(gain, bias)` of a drive's `exposure_02.txt`; `None` when the file is absent.
-fn read_exposure(root: &Path, folder: &str) -> Result<Option<Vec<(f64, f64)>>> {
-    let path = exposure_path(root, folder);
-    if !path.is_file() {
-        return Ok(None);
-    }
-    let text = crate::data::io::read_text(&path)?;
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let numbers: Vec<f64> = line.split_whitespace().filter_map(|v| v.parse().ok()).collect();
-        match numbers[..] {
-            [gain, bias] if gain > 0.0 => out.push((gain, bias)),
-            _ => {
-                return Err(Error::parse(
-                    &path,
-                    format!("line {}: expected `gain bias` (gain > 0), found {line:?}", i + 1),
-                ));
-            }
-        }
-    }
-    Ok(Some(out))
-}
+/// The share of the mean camera translation above which the motion map calls a pixel
+/// moving, for [`MotionActivity::agreement`]: a tenth of the camera's own motion.
+pub const MOTION_MASK_SHARE: f64 = 0.1;
 
 fn mean(values: &[f64]) -> f64 {
     if values.is_empty() { 0.0 } else { values.iter().sum::<f64>() / values.len() as f64 }
@@ -174,6 +161,8 @@ pub fn component_activity(
     let (mut bias, mut gain, mut true_bias, mut true_gain) = (vec![], vec![], vec![], vec![]);
     let mut sigma = Vec::new();
     let (mut moving, mut still, mut camera) = (vec![], vec![], vec![]);
+    // Static pixels of the images that have a moving mask (the agreement's negatives).
+    let mut still_masked = Vec::new();
     let indices: Vec<usize> = (0..triplets.len()).collect();
     for chunk in indices.chunks(config.eval_batch_size.max(1)) {
         let batch = triplets.batch(chunk, config.seed, 0, AugmentMode::Off, device)?;
@@ -223,7 +212,11 @@ pub fn component_activity(
                     for (p, &v) in map.iter().enumerate() {
                         match &mask {
                             Some((m, _)) if m[p] => moving.push(v as f64),
-                            _ => still.push(v as f64),
+                            Some(_) => {
+                                still.push(v as f64);
+                                still_masked.push(v as f64);
+                            }
+                            None => still.push(v as f64),
                         }
                     }
                 }
@@ -282,6 +275,17 @@ pub fn component_activity(
                 moving_mean: (!moving.is_empty()).then(|| mean(&moving)),
                 static_mean: mean(&still),
                 camera_translation_mean: mean(&camera),
+                agreement: (!moving.is_empty()).then(|| {
+                    let threshold = MOTION_MASK_SHARE * mean(&camera);
+                    let above = |values: &[f64]| values.iter().filter(|&&v| v > threshold).count();
+                    let (tp, fp) = (above(&moving), above(&still_masked));
+                    MaskAgreement {
+                        true_positive: tp as u64,
+                        false_negative: (moving.len() - tp) as u64,
+                        false_positive: fp as u64,
+                        true_negative: (still_masked.len() - fp) as u64,
+                    }
+                }),
             }),
             MotionTerm::Off => None,
         },

@@ -4,9 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::data::drive_files::{read_camera_positions, read_exposure};
 use crate::data::layout;
 use crate::data::loader::{GroundTruthSource, KittiDataset};
-use crate::diagnostics::{RegionErrors, depth_edges, region_errors};
+use crate::diagnostics::{FrameClass, RegionErrors, depth_edges, frame_class, region_errors};
 use crate::error::{Error, Result};
 use crate::eval::{EvalConfig, evaluate, resize_bilinear, valid_pairs};
 use crate::host::HostTensor;
@@ -137,6 +138,14 @@ pub struct TruthRegions {
     /// Inside: pixels next to a true depth discontinuity of more than 10% (where occlusions
     /// happen, [`depth_edges`] of the dense depth); outside: the rest.
     pub depth_edges: RegionErrors,
+    /// Inside: every pixel of the images whose triplet has an exposure change
+    /// ([`frame_class`]); outside: the other images. Absent in runs recorded before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exposure_change: Option<RegionErrors>,
+    /// Inside: every pixel of the images where the camera stands still; outside: the others.
+    /// Absent in runs recorded before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera_still: Option<RegionErrors>,
 }
 
 /// The true-depth ratio across a 4-neighbour above which a pixel is at a depth edge.
@@ -156,6 +165,7 @@ pub fn truth_regions(
     let config = EvalConfig::default();
     let (mut gt_all, mut pred_all, mut valid_all, mut moving_all, mut edges_all) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut exposure_all, mut still_all) = (Vec::new(), Vec::new());
     for (i, disp) in predictions.disparity.iter().enumerate() {
         // Real KITTI has no moving masks: no truth diagnostics. A mask that exists but does
         // not read is an error like any other damaged file.
@@ -195,6 +205,9 @@ pub fn truth_regions(
         valid_all.extend(valid);
         moving_all.extend(moving);
         edges_all.extend(depth_edges(&dense.data, h, w, EDGE_RATIO));
+        let class = test_frame_class(test, i)?;
+        exposure_all.extend(std::iter::repeat_n(class.exposure_change, h * w));
+        still_all.extend(std::iter::repeat_n(class.camera_still, h * w));
     }
     if gt_all.is_empty() {
         return Ok(None);
@@ -202,5 +215,31 @@ pub fn truth_regions(
     Ok(Some(TruthRegions {
         moving: region_errors(&gt_all, &pred_all, &valid_all, &moving_all),
         depth_edges: region_errors(&gt_all, &pred_all, &valid_all, &edges_all),
+        exposure_change: Some(region_errors(&gt_all, &pred_all, &valid_all, &exposure_all)),
+        camera_still: Some(region_errors(&gt_all, &pred_all, &valid_all, &still_all)),
     }))
+}
+
+/// The classes of test image `i`'s target frame, from its drive's pose and exposure files.
+///
+/// # Errors
+/// An unreadable or damaged file; a synthetic drive without them, or a frame without both
+/// neighbours in them.
+fn test_frame_class(test: &KittiDataset, i: usize) -> Result<FrameClass> {
+    let entry = &test.entries()[i];
+    let positions = read_camera_positions(test.root(), &entry.folder)?;
+    let exposures = read_exposure(test.root(), &entry.folder)?;
+    let missing = || {
+        Error::invalid(
+            test.split_file().display().to_string(),
+            format!(
+                "image {i} ({} frame {}): expected the drive's poses_02.txt and exposure_02.txt \
+                 with both neighbours of the frame (a drive with moving masks is synthetic), \
+                 found them missing or too short",
+                entry.folder, entry.frame
+            ),
+        )
+    };
+    let (Some(positions), Some(exposures)) = (positions, exposures) else { return Err(missing()) };
+    frame_class(&positions, &exposures, entry.frame as usize).ok_or_else(missing)
 }

@@ -120,6 +120,10 @@ fn the_report_table_shows_each_component_and_dashes_where_a_row_has_none() {
         moving_mean: None,
         static_mean: 0.01,
         camera_translation_mean: 0.2,
+        agreement: Some(monodepth_repro::diagnostics::mask_agreement(
+            &[true, true, false, false],
+            &[true, false, true, false],
+        )),
     };
     let s3 = RunDiagnostics {
         components: Some(ComponentActivity { brightness: Some(brightness), ..Default::default() }),
@@ -133,12 +137,14 @@ fn the_report_table_shows_each_component_and_dashes_where_a_row_has_none() {
     let table = render_components(&[s3, m3]);
     assert!(
         table.contains(
-            "| S3 | 0.0020 / 0.0300 | 0.0004 / 0.0500 | 25% | 0.50 | - | - | - | - | - |"
+            "| S3 | 0.0020 / 0.0300 | 0.0004 / 0.0500 | 25% | 0.50 | - | - | - | - | - | - |"
         ),
         "{table}"
     );
     assert!(
-        table.contains("| M3 | - | - | - | - | - | - | - / 0.0100 | 0.2000 | 50% |"),
+        table.contains(
+            "| M3 | - | - | - | - | - | - | - / 0.0100 | 0.2000 | 50% | 0.50 / 0.50 / 0.33 |"
+        ),
         "{table}"
     );
 }
