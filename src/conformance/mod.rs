@@ -9,9 +9,10 @@
 //! - [`check`]: our implementation against golden files (`goldens check`, `cargo test`);
 //! - [`write`]: `goldens write`;
 //! - [`verify`]: another implementation's output files against the goldens;
-//! - [`table`]: the per-function report.
+//! - [`table`]: the per-function report; [`backends`]: one column per backend.
 
 pub mod args;
+pub mod backends;
 pub mod check;
 pub mod compare;
 pub mod families;

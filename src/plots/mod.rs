@@ -11,8 +11,10 @@
 //! | scale ratios per row (the paper's Fig. 4) | [`scale_ratios`] | `docs/scale_ratios_<group>.png` |
 //! | loss curves, one panel per row | [`loss_curves`] | `docs/loss_curves_<group>_table<N>.png` |
 //! | the paper's ablations, paper vs ours | [`ablations`] | `docs/ablations_<group>.png` |
+//! | the pre-registered comparisons over seeds, with intervals | [`forest`] | `docs/forest_<group>.png` |
 
 pub mod ablations;
+pub mod forest;
 pub mod loss_curves;
 pub mod scale_ratios;
 

@@ -227,3 +227,25 @@ pub fn render(registration: &Preregistration, outcomes: &[RegisteredOutcome]) ->
     }
     out
 }
+
+/// The forest plot's rows ([`crate::plots::forest`]) of the registered outcomes.
+pub fn forest_rows(outcomes: &[RegisteredOutcome]) -> Vec<crate::plots::forest::ForestRow> {
+    outcomes
+        .iter()
+        .map(|o| crate::plots::forest::ForestRow {
+            label: o.comparison.name.clone(),
+            paper: o.comparison.paper,
+            seeds: o.comparison.differences.len(),
+            mean: o.decision.as_ref().map(|d| d.summary.mean),
+            interval: o
+                .decision
+                .as_ref()
+                .and_then(|d| d.test.as_ref())
+                .map(|t| (t.interval.lower, t.interval.upper)),
+            verdict: match &o.decision {
+                Some(d) => format!("{:?}", d.verdict()).to_lowercase(),
+                None => "not run".to_string(),
+            },
+        })
+        .collect()
+}

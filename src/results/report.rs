@@ -10,12 +10,15 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::backend::ComputeDevice;
 use crate::data::io::write_atomic;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::results::records::{RecordChange, record_runs, sorted_subdirs};
 use crate::results::truth;
-use crate::train::config::{TrainProfile, TrainingSignal, group_name, signal_suffix};
+use crate::train::config::{
+    TrainProfile, TrainingSignal, device_suffix, group_name, signal_suffix,
+};
 use crate::train::evaluate::RunMetrics;
 use crate::train::rows::all_rows;
 use crate::train::run::{Divergence, RunChecksums, Timing};
@@ -77,6 +80,9 @@ pub struct ReportOptions {
     /// Write `--out` and the plot even when they hold something `report` did not write (a
     /// file without a results section is given one; a file that is not text is replaced).
     pub force: bool,
+    /// Report the runs trained on this device (`reproduce --device`; a GPU's are in
+    /// runs/<profile>-<device>/).
+    pub device: ComputeDevice,
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
@@ -322,7 +328,8 @@ pub struct ReportOutcome {
 /// Unreadable run files, an unwritable record or output.
 pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
     let standard = crate::train::config::TrainConfig::resolve_steps(args.profile);
-    let group = group_name(args.profile, args.steps.filter(|&s| s != standard), args.seed);
+    let group = group_name(args.profile, args.steps.filter(|&s| s != standard), args.seed)
+        + &device_suffix(args.device);
     let runs = match &args.runs {
         Some(runs) if !runs.is_dir() => {
             return Err(Error::invalid(
@@ -341,6 +348,7 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         format!("loss_curves_{group}_table3"),
         format!("ablations_{group}"),
         format!("learning_curves_{group}"),
+        format!("forest_{group}"),
     ];
     for name in &names {
         check_plot_path(&figure_path(name), args.force)?;
@@ -378,6 +386,11 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
             (row.clone(), points.iter().map(|p| (p.step, p.abs_rel as f64)).collect())
         })
         .collect();
+    let outcomes = if registered {
+        crate::results::preregistration::decide_registered(&registration, &args.results)?
+    } else {
+        Vec::new()
+    };
     let drawn = [
         (
             crate::plots::scale_ratios::figure(
@@ -420,6 +433,16 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
             )?,
             "Learning curves: validation abs_rel per training step",
         ),
+        (
+            crate::plots::forest::figure(
+                &crate::results::preregistration::forest_rows(&outcomes),
+                registration.margin,
+                &format!(
+                    "Pre-registered comparisons, runs `{group}` and its other seeds: paired differences over seeds"
+                ),
+            )?,
+            "The pre-registered comparisons: our paired differences with intervals beside the paper's",
+        ),
     ];
     let mut figures = Vec::new();
     for (name, (png, alt)) in names.iter().zip(drawn) {
@@ -440,8 +463,6 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         crate::results::components::render_components(&diagnostics),
         truth::render_curves(&curves),
         if registered {
-            let outcomes =
-                crate::results::preregistration::decide_registered(&registration, &args.results)?;
             crate::results::preregistration::render(&registration, &outcomes)
         } else {
             String::new()

@@ -1,10 +1,12 @@
 //! What a user's command line adds to a row's resolved configuration: the number of steps,
-//! the training signal (an oracle), the input size, ImageNet weights and the image format.
+//! the training signal (an oracle), the input size, ImageNet weights, the image format and
+//! the device.
 //! [`RunChoices::apply`] is the one place they enter a [`TrainConfig`]; `reproduce` applies
 //! the command line's, and [`crate::train::run::run_is_current`] the ones a stored
 //! `config.json` holds, so that a run is current exactly when this code resolves its row with
 //! its choices to the same file.
 
+use crate::backend::ComputeDevice;
 use crate::data::layout::ImageFormat;
 use crate::error::{Error, Result};
 use crate::nn::EncoderKind;
@@ -28,6 +30,8 @@ pub struct RunChoices {
     pub pose_encoder_weights: Option<WeightsFile>,
     /// How the RGB frames are stored.
     pub image_format: ImageFormat,
+    /// Where the run computes (`--device`).
+    pub device: ComputeDevice,
 }
 
 impl RunChoices {
@@ -48,6 +52,7 @@ impl RunChoices {
                 _ => None,
             },
             image_format: config.data.image_format,
+            device: config.device,
         }
     }
 
@@ -81,6 +86,7 @@ impl RunChoices {
             config.batch_size = batch_size;
         }
         config.data.image_format = self.image_format;
+        config.device = self.device;
         if let Some(weights) = &self.encoder_weights {
             config.encoder_init = EncoderInit::Pretrained(weights.clone());
         }

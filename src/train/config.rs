@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::backend::ComputeDevice;
 use crate::data::layout::ImageFormat;
 use crate::data::profile::{DEFAULT_SEED, Profile};
 use crate::error::{Error, Result};
@@ -254,6 +255,9 @@ pub struct TrainConfig {
     pub plan: LossPlan,
     /// What the run learns from (self-supervision for every paper row).
     pub signal: TrainingSignal,
+    /// Where it computes: the CPU (flex, every record's) unless `--device` names a GPU
+    /// backend; a GPU run's group ends in `-<device>` ([`TrainConfig::run_group`]).
+    pub device: ComputeDevice,
 }
 
 /// The folder of a group of runs under `runs/` and `results/`: the profile's name, with
@@ -270,6 +274,15 @@ pub fn group_name(profile: TrainProfile, steps: Option<u64>, seed: u64) -> Strin
         name += &format!("-seed{seed}");
     }
     name
+}
+
+/// `-<name>` of a GPU backend, nothing for the CPU: the suffix of a run's group before an
+/// oracle's.
+pub fn device_suffix(device: ComputeDevice) -> String {
+    match device {
+        ComputeDevice::Cpu => String::new(),
+        gpu => format!("-{}", gpu.name()),
+    }
 }
 
 /// `-<name>` of an oracle signal, nothing for self-supervision: the suffix of its group.
@@ -372,6 +385,7 @@ impl TrainConfig {
             },
             plan: LossPlan::resolve(&s, loss_constants(profile, steps)),
             signal: TrainingSignal::SelfSupervised,
+            device: ComputeDevice::Cpu,
         })
     }
 
@@ -406,7 +420,9 @@ impl TrainConfig {
     /// `-exact-poses` or `-supervised` for an oracle.
     /// A run of another resolution or batch size than the profile's adds `-<W>x<H>` or
     /// `-b<N>`, and one that starts from ImageNet weights `-pretrained`, before the oracle's
-    /// suffix (`full-pretrained`, `full-128x64-b2-pretrained`).
+    /// suffix (`full-pretrained`, `full-128x64-b2-pretrained`); one on a GPU backend adds
+    /// `-<device>` before it (`full-cuda`, `full-cuda-supervised`), so that its runs never mix
+    /// with the CPU's.
     pub fn run_group(&self) -> String {
         let standard = TrainConfig::resolve_steps(self.profile);
         let mut group =
@@ -421,7 +437,7 @@ impl TrainConfig {
         if !self.encoder_init.is_seeded() || matches!(self.pose_init, PoseInit::Pretrained(_)) {
             group += "-pretrained";
         }
-        group + &signal_suffix(self.signal)
+        group + &device_suffix(self.device) + &signal_suffix(self.signal)
     }
 
     /// The training resolution `(width, height)` and batch size of `profile`: smoke 64x64

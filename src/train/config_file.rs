@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::backend::ComputeDevice;
 use crate::experiment::{DepthEncoder, ExperimentRow, Representation};
 use crate::nn::pose::BRIGHTNESS_SCALE;
 use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
@@ -92,6 +93,8 @@ pub struct ConfigFile {
     loss: LossConfig,
     #[serde(default, skip_serializing_if = "TrainingSignal::is_self_supervised")]
     signal: TrainingSignal,
+    #[serde(default, skip_serializing_if = "ComputeDevice::is_cpu")]
+    device: ComputeDevice,
 }
 
 /// The experiment row's encoder name of a network variant (the inverse of [`encoder_kind`]).
@@ -193,6 +196,7 @@ impl From<TrainConfig> for ConfigFile {
             pose_init: c.pose_init,
             optimizer: c.optimizer,
             signal: c.signal,
+            device: c.device,
         }
     }
 }
@@ -341,6 +345,7 @@ impl TryFrom<ConfigFile> for TrainConfig {
             optimizer: f.optimizer,
             plan,
             signal: f.signal,
+            device: f.device,
         })
     }
 }

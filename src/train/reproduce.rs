@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use crate::backend::ComputeDevice;
 use crate::data::layout::ImageFormat;
 use crate::data::split_files::SplitFiles;
 use crate::error::{Error, Result};
@@ -68,6 +69,9 @@ pub struct ReproduceOptions {
     /// ImageNet weights of the pose encoder (a torchvision ResNet-18 state dict); default
     /// `encoder_weights` for a ResNet-18 depth encoder.
     pub pose_encoder_weights: Option<PathBuf>,
+    /// Where the rows train (`--device`): the CPU unless a GPU backend compiled in is named;
+    /// a GPU run's group has `-<device>` (runs/<profile>-cuda/).
+    pub device: ComputeDevice,
 }
 
 impl Default for ReproduceOptions {
@@ -94,6 +98,7 @@ impl Default for ReproduceOptions {
             batch_size: None,
             encoder_weights: None,
             pose_encoder_weights: None,
+            device: ComputeDevice::Cpu,
         }
     }
 }
@@ -113,6 +118,7 @@ impl ReproduceOptions {
             encoder_weights: read(&self.encoder_weights)?,
             pose_encoder_weights: read(&self.pose_encoder_weights)?,
             image_format: self.image_format,
+            device: self.device,
         })
     }
 }
@@ -160,6 +166,8 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
     }
     let rows = selected_rows(args)?;
     let choices = args.choices()?;
+    // Before any data is rendered or any row trains: the backend and its device exist.
+    args.device.device()?;
     let options = RunOptions {
         data_dir: args.data.clone(),
         splits: args.split.as_deref().map(SplitFiles::from_arg).transpose()?,
@@ -368,6 +376,9 @@ fn job_command(args: &ReproduceOptions, row: &str, seed: u64, flag: &str) -> Str
     }
     if args.runs != std::path::Path::new("runs") {
         command += &format!(" --runs {}", shell_word(&args.runs.display().to_string()));
+    }
+    if !args.device.is_cpu() {
+        command += &format!(" --device {}", args.device.name());
     }
     command + " " + flag
 }

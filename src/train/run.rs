@@ -23,7 +23,6 @@ use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-use crate::backend::{autodiff_device, default_device};
 use crate::data::io::write_atomic;
 use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions, epoch_batches};
 use crate::data::split_files::SplitFiles;
@@ -190,7 +189,8 @@ impl Curve {
         if !due || self.points.iter().any(|p| p.step == done) {
             return Ok(());
         }
-        let point = curve_point(&model.valid(), config, validation, done, &default_device())?;
+        let point =
+            curve_point(&model.valid(), config, validation, done, &config.device.device()?)?;
         self.points.push(point);
         write_atomic(&self.path, curve_csv(&self.points).as_bytes())
     }
@@ -271,7 +271,7 @@ pub fn run_row_in(
     }
 
     let supervision = Supervision::open(config, &root)?;
-    let device = autodiff_device();
+    let device = config.device.autodiff_device()?;
     let optim = adam(config);
     let resuming = options.resume && !options.force;
     let (mut model, mut optim, mut state) = match checkpoint::latest(&dir) {
@@ -348,7 +348,7 @@ pub fn run_row_in(
 
     let eval_started = Instant::now();
     let model = model.valid();
-    let predictions = predict(&model, config, &test, &default_device())?;
+    let predictions = predict(&model, config, &test, &config.device.device()?)?;
     let metrics = run_metrics(config, &test, &predictions)?;
     let metrics_json = serde_json::to_vec_pretty(&metrics).expect("metrics serialise");
     write_atomic(&run.metrics(), &metrics_json)?;
@@ -358,7 +358,7 @@ pub fn run_row_in(
         saturation: predictions_saturation(config, &predictions),
         layout_prior: layout_prior_errors(&train, &test)?,
         regions: truth_regions(&test, &predictions)?,
-        components: component_activity(&model, config, &root, &splits, &default_device())?,
+        components: component_activity(&model, config, &root, &splits, &config.device.device()?)?,
     };
     write_atomic(&run.diagnostics(), &serde_json::to_vec_pretty(&diagnostics).expect("json"))?;
     for (i, disp) in predictions.disparity.iter().take(config.depth_pngs).enumerate() {

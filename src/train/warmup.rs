@@ -25,7 +25,7 @@ use burn::tensor::Device;
 use crate::error::{Error, Result};
 use crate::nn::pose::{PoseDecoder, PoseNet};
 use crate::train::checkpoint;
-use crate::train::config::{PoseInit, TrainConfig};
+use crate::train::config::{PoseInit, TrainConfig, device_suffix};
 use crate::train::model::Model;
 use crate::train::pretrained::load_pretrained;
 use crate::train::rows::find_rows;
@@ -42,15 +42,20 @@ pub fn warmup_config(config: &TrainConfig) -> Result<Option<TrainConfig>> {
     let row = find_rows(std::slice::from_ref(row))?.remove(0);
     let mut warmup = TrainConfig::resolve(&row, config.profile, config.seed)?.with_steps(*steps);
     warmup.pose_init = PoseInit::Scratch;
+    warmup.device = config.device;
     Ok(Some(warmup))
 }
 
-/// `<runs>/<profile>/warmup/<row>-<steps>steps-seed<seed>`.
+/// `<runs>/<profile>/warmup/<row>-<steps>steps-seed<seed>`, with `-<device>` for a warm-up on
+/// a GPU backend.
 pub fn warmup_dir(runs_dir: &Path, warmup: &TrainConfig) -> PathBuf {
-    runs_dir
-        .join(warmup.profile.name())
-        .join("warmup")
-        .join(format!("{}-{}steps-seed{}", warmup.row, warmup.steps, warmup.seed))
+    runs_dir.join(warmup.profile.name()).join("warmup").join(format!(
+        "{}-{}steps-seed{}{}",
+        warmup.row,
+        warmup.steps,
+        warmup.seed,
+        device_suffix(warmup.device)
+    ))
 }
 
 /// A finished warm-up, checked against the configuration this code resolves for it.

@@ -10,6 +10,8 @@ use crate::common::goldens_dir;
 #[test]
 fn every_golden_case_passes_on_every_backend() {
     for (name, device) in backend::golden_backends() {
+        // A GPU backend compiled in without a device here fails: its goldens did not run.
+        let device = device.unwrap_or_else(|why| panic!("backend {name}: not run: {why}"));
         let reports =
             check::check_dir(&goldens_dir(), &FAMILIES, &device).expect("goldens read and run");
         assert!(!reports.is_empty());

@@ -1,7 +1,8 @@
 //! The report's figures are drawn from the records alone: the same records give the same
 //! bytes, other records other bytes, and each is a PNG of the size its layout gives.
 
-use monodepth_repro::plots::{ablations, loss_curves};
+use monodepth_repro::plots::forest::ForestRow;
+use monodepth_repro::plots::{ablations, forest, loss_curves};
 use monodepth_repro::results::report::ReportOptions;
 use monodepth_repro::results::report::report;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
@@ -39,6 +40,31 @@ fn an_ablation_figure_is_the_same_bytes_for_the_same_differences() {
 }
 
 #[test]
+fn a_forest_plot_needs_an_interval_and_is_the_same_bytes_for_the_same_outcomes() {
+    let row = |label: &str, seeds, mean, interval, verdict: &str| ForestRow {
+        label: label.to_string(),
+        paper: -0.004,
+        seeds,
+        mean,
+        interval,
+        verdict: verdict.to_string(),
+    };
+    let rows = vec![
+        row("x: A -> B", 3, Some(-0.012), Some((-0.02, -0.004)), "agrees"),
+        row("y: B -> C", 1, Some(0.01), None, "unresolved"),
+        row("z: C -> D", 0, None, None, "not run"),
+    ];
+    let first = forest::figure(&rows, 0.005, "t").unwrap().expect("one interval: a figure");
+    assert_eq!(first, forest::figure(&rows, 0.005, "t").unwrap().unwrap());
+    assert_eq!(dimensions(&first), (1100, 150 + 3 * 22));
+    let mut wider = rows.clone();
+    wider[0].interval = Some((-0.03, 0.001));
+    assert_ne!(first, forest::figure(&wider, 0.005, "t").unwrap().unwrap());
+    let points_only = vec![rows[1].clone(), rows[2].clone()];
+    assert!(forest::figure(&points_only, 0.005, "t").unwrap().is_none(), "no interval: no plot");
+}
+
+#[test]
 fn report_draws_byte_identical_figures_from_the_records_alone() {
     let runs = tempfile::tempdir().unwrap();
     let options = super::options(runs.path(), Checkpoints::Off);
@@ -59,6 +85,7 @@ fn report_draws_byte_identical_figures_from_the_records_alone() {
         out: results.path().join(format!("{name}.md")),
         figures: results.path().join(name),
         force: false,
+        device: monodepth_repro::backend::ComputeDevice::Cpu,
     };
     let first = report(&args("first", Some(runs.path().to_path_buf()))).unwrap();
     let names: Vec<String> = first

@@ -8,6 +8,7 @@ mod concurrent;
 mod config;
 mod curve;
 mod determinism;
+mod device;
 mod figures;
 mod kitti_recipe;
 mod loss_axes;

@@ -58,6 +58,7 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
         steps: None,
         seed: monodepth_repro::train::config::DEFAULT_RUN_SEED,
         force: false,
+        device: monodepth_repro::backend::ComputeDevice::Cpu,
     };
     let outcome = report(&args).unwrap();
     let record = |id: &str| results.path().join("smoke").join(id);

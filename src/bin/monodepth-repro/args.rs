@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use monodepth_repro::backend::ComputeDevice;
 use monodepth_repro::data::commands::{DataCommand, DatasetOptions};
 use monodepth_repro::data::layout::ImageFormat;
 use monodepth_repro::data::profile::{DEFAULT_SEED, Profile, parse_resolution};
@@ -136,6 +137,32 @@ pub struct ReproduceArgs {
     /// --encoder-weights when the depth encoder is a ResNet-18.
     #[arg(long, value_name = "FILE")]
     pub pose_encoder_weights: Option<PathBuf>,
+    /// Where to train: cpu (burn's flex, bit-deterministic, every record's), or a GPU backend
+    /// compiled in with its cargo feature (`--features cuda` or `wgpu`); a GPU run goes to
+    /// runs/<group>-<device>/ and is not known to be bit-reproducible.
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub device: DeviceArg,
+}
+
+/// A compute device on the command line ([`ComputeDevice`]).
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum DeviceArg {
+    /// burn's flex backend on the CPU.
+    Cpu,
+    /// burn's CUDA backend (cargo feature `cuda`).
+    Cuda,
+    /// burn's wgpu backend (cargo feature `wgpu`).
+    Wgpu,
+}
+
+impl From<DeviceArg> for ComputeDevice {
+    fn from(d: DeviceArg) -> ComputeDevice {
+        match d {
+            DeviceArg::Cpu => ComputeDevice::Cpu,
+            DeviceArg::Cuda => ComputeDevice::Cuda,
+            DeviceArg::Wgpu => ComputeDevice::Wgpu,
+        }
+    }
 }
 
 /// How the RGB frames are stored, on the command line ([`ImageFormat`]).
@@ -178,6 +205,7 @@ impl From<ReproduceArgs> for ReproduceOptions {
             batch_size: a.batch_size.map(|b| b as usize),
             encoder_weights: a.encoder_weights,
             pose_encoder_weights: a.pose_encoder_weights,
+            device: a.device.into(),
         }
     }
 }
@@ -213,6 +241,10 @@ pub struct ReportArgs {
     /// file without a results section is given one; a file that is not text is replaced).
     #[arg(long)]
     pub force: bool,
+    /// Report the runs trained with `reproduce --device` (a GPU's are in
+    /// runs/<profile>-<device>/).
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub device: DeviceArg,
 }
 
 impl From<ReportArgs> for ReportOptions {
@@ -226,6 +258,7 @@ impl From<ReportArgs> for ReportOptions {
             out: a.out,
             figures: a.figures,
             force: a.force,
+            device: a.device.into(),
         }
     }
 }

@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use monodepth_repro::backend;
 use monodepth_repro::conformance::registry::{FAMILIES, check_family};
-use monodepth_repro::conformance::{check, table, verify, write};
+use monodepth_repro::conformance::{backends, check, table, verify, write};
 use monodepth_repro::error::EXIT_BAD_INPUT;
 
 mod args;
@@ -143,15 +143,25 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Goldens { action: GoldensAction::Check { family, dir } } => {
-            let mut all_passed = true;
+            let mut outcomes = Vec::new();
             for (name, device) in backend::golden_backends() {
-                let reports = check::check_dir(&dir, &families(&family)?, &device)
-                    .with_context(|| format!("checking the goldens in {}", dir.display()))?;
-                println!("backend {name}: goldens in {}\n", dir.display());
-                println!("{}", table::render(&reports, &[], &[], 20));
-                all_passed &= reports.iter().all(|r| r.passed());
+                let reports = match device {
+                    Ok(device) => Ok(check::check_dir(&dir, &families(&family)?, &device)
+                        .with_context(|| format!("checking the goldens in {}", dir.display()))?),
+                    Err(why) => Err(why),
+                };
+                if let Ok(reports) = &reports {
+                    println!("backend {name}: goldens in {}\n", dir.display());
+                    println!("{}", table::render(reports, &[], &[], 20));
+                }
+                outcomes.push((name, reports));
             }
-            Ok(if all_passed { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+            let columns: Vec<backends::BackendOutcome> = outcomes
+                .iter()
+                .map(|(name, r)| (*name, r.as_ref().map(Vec::as_slice).map_err(String::as_str)))
+                .collect();
+            println!("every backend of this build:\n{}", backends::render(&columns));
+            Ok(if backends::all_passed(&columns) { ExitCode::SUCCESS } else { ExitCode::FAILURE })
         }
         Command::Verify { dir, reference, family, function } => {
             let filter = verify::Filter { family, function };

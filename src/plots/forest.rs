@@ -1,0 +1,127 @@
+//! The pre-registered comparisons as a forest plot: per comparison, our mean paired
+//! difference over seeds with its Holm-level interval, the paper's difference beside it, zero
+//! and the equivalence margin marked, and the verdict in the row's name.
+
+use plotters::prelude::*;
+
+use super::{FONT, OURS, PAPER, png};
+use crate::error::Result;
+
+/// One comparison of the forest plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForestRow {
+    /// The comparison, e.g. `"auto-mask: S1 -> S2"`.
+    pub label: String,
+    /// The paper's difference `abs_rel(with) - abs_rel(base)`.
+    pub paper: f64,
+    /// Seeds with both rows recorded.
+    pub seeds: usize,
+    /// Our mean paired difference; `None` before any seed has both rows.
+    pub mean: Option<f64>,
+    /// Our interval `(lower, upper)`; `None` with fewer than two seeds.
+    pub interval: Option<(f64, f64)>,
+    /// The verdict (`agrees`, `disagrees`, `unresolved`, `not run`).
+    pub verdict: String,
+}
+
+/// The figure as PNG bytes; `None` when no comparison has an interval yet (one seed gives a
+/// point without one, which the ablation figure already shows).
+///
+/// # Errors
+/// Drawing or PNG encoding.
+pub fn figure(rows: &[ForestRow], margin: f64, title: &str) -> Result<Option<Vec<u8>>> {
+    if rows.iter().all(|r| r.interval.is_none()) {
+        return Ok(None);
+    }
+    let extent = rows
+        .iter()
+        .flat_map(|r| {
+            let (lo, hi) = r.interval.unwrap_or((f64::NAN, f64::NAN));
+            [Some(r.paper), r.mean, Some(lo), Some(hi), Some(margin)]
+        })
+        .flatten()
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        * 1.15;
+    let n = rows.len() as i32;
+    let labels: Vec<String> = rows
+        .iter()
+        .map(|r| {
+            let seeds =
+                if r.seeds == 1 { "1 seed".to_string() } else { format!("{} seeds", r.seeds) };
+            format!("{} ({seeds}): {}", r.label, r.verdict)
+        })
+        .collect();
+    let y_of = |i: usize| SegmentValue::CenterOf(n - 1 - i as i32);
+    let height = 150 + 22 * rows.len() as u32;
+    let bytes = png("the forest plot", (1100, height), |root| {
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 18))
+            .margin(12)
+            .x_label_area_size(48)
+            .y_label_area_size(430)
+            .build_cartesian_2d(-extent..extent, (0..n).into_segmented())?;
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .y_labels(rows.len())
+            .y_label_formatter(&|v| match v {
+                SegmentValue::CenterOf(y) | SegmentValue::Exact(y) => {
+                    labels.get((n - 1 - y) as usize).cloned().unwrap_or_default()
+                }
+                SegmentValue::Last => String::new(),
+            })
+            .light_line_style(TRANSPARENT)
+            .x_desc("paired change of abs_rel when the method is switched on (negative: it helps)")
+            .label_style((FONT, 12))
+            .axis_desc_style((FONT, 14))
+            .draw()?;
+        let grey = RGBColor(225, 225, 225);
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(-margin, SegmentValue::Exact(0)), (margin, SegmentValue::Last)],
+                grey.filled(),
+            )))?
+            .label(format!("equivalence margin ±{margin}"))
+            .legend(move |(x, y)| Rectangle::new([(x - 6, y - 5), (x + 6, y + 5)], grey.filled()));
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, SegmentValue::Exact(0)), (0.0, SegmentValue::Last)],
+            BLACK.stroke_width(1),
+        )))?;
+        chart
+            .draw_series(rows.iter().enumerate().filter_map(|(i, r)| {
+                r.interval.map(|(lo, hi)| {
+                    PathElement::new(vec![(lo, y_of(i)), (hi, y_of(i))], OURS.stroke_width(2))
+                })
+            }))?
+            .label("ours: interval at the comparison's Holm level")
+            .legend(|(x, y)| PathElement::new(vec![(x - 8, y), (x + 8, y)], OURS.stroke_width(2)));
+        chart
+            .draw_series(
+                rows.iter().enumerate().filter_map(|(i, r)| {
+                    r.mean.map(|m| Circle::new((m, y_of(i)), 4, OURS.filled()))
+                }),
+            )?
+            .label("ours: mean over seeds")
+            .legend(|(x, y)| Circle::new((x, y), 4, OURS.filled()));
+        chart
+            .draw_series(
+                rows.iter()
+                    .enumerate()
+                    .filter(|(_, r)| r.paper.is_finite())
+                    .map(|(i, r)| Cross::new((r.paper, y_of(i)), 5, PAPER.stroke_width(2))),
+            )?
+            .label("paper (Tables 2 and 3)")
+            .legend(|(x, y)| Cross::new((x, y), 5, PAPER.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 13))
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()?;
+        Ok::<(), DrawingAreaErrorKind<_>>(())
+    })?;
+    Ok(Some(bytes))
+}
