@@ -5,7 +5,7 @@
 
 use plotters::prelude::*;
 
-use super::{FONT, OURS, PAPER, png};
+use super::{OURS, PAPER, legend, png, row_chart};
 use crate::error::Result;
 
 /// One comparison: its label, the paper's difference and ours (`None`: a row not run or
@@ -32,27 +32,8 @@ pub fn figure(differences: &[Difference], title: &str) -> Result<Option<Vec<u8>>
     let height = 130 + 18 * differences.len() as u32;
     let bytes = png("the ablation figure", (1000, height), |root| {
         root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 18))
-            .margin(12)
-            .x_label_area_size(48)
-            .y_label_area_size(330)
-            .build_cartesian_2d(-extent..extent, (0..n).into_segmented())?;
-        chart
-            .configure_mesh()
-            .disable_y_mesh()
-            .y_labels(differences.len())
-            .y_label_formatter(&|v| match v {
-                SegmentValue::CenterOf(y) | SegmentValue::Exact(y) => {
-                    labels.get((n - 1 - y) as usize).cloned().unwrap_or_default()
-                }
-                SegmentValue::Last => String::new(),
-            })
-            .light_line_style(TRANSPARENT)
-            .x_desc("change of abs_rel when the method is switched on (negative: it helps)")
-            .label_style((FONT, 12))
-            .axis_desc_style((FONT, 14))
-            .draw()?;
+        let x_desc = "change of abs_rel when the method is switched on (negative: it helps)";
+        let mut chart = row_chart(root, title, (extent, x_desc), &labels, 330)?;
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(0.0, SegmentValue::Exact(0)), (0.0, SegmentValue::Last)],
             BLACK.stroke_width(1),
@@ -72,14 +53,7 @@ pub fn figure(differences: &[Difference], title: &str) -> Result<Option<Vec<u8>>
             }))?
             .label("ours (one seed per row: no interval)")
             .legend(|(x, y)| Circle::new((x, y), 4, OURS.filled()));
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 13))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()?;
-        Ok::<(), DrawingAreaErrorKind<_>>(())
+        legend(&mut chart, SeriesLabelPosition::LowerRight)
     })?;
     Ok(Some(bytes))
 }

@@ -4,7 +4,7 @@
 
 use plotters::prelude::*;
 
-use super::{FONT, OURS, PAPER, png};
+use super::{OURS, PAPER, legend, png, row_chart};
 use crate::error::Result;
 
 /// One comparison of the forest plot.
@@ -56,27 +56,8 @@ pub fn figure(rows: &[ForestRow], margin: f64, title: &str) -> Result<Option<Vec
     let height = 150 + 22 * rows.len() as u32;
     let bytes = png("the forest plot", (1100, height), |root| {
         root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 18))
-            .margin(12)
-            .x_label_area_size(48)
-            .y_label_area_size(430)
-            .build_cartesian_2d(-extent..extent, (0..n).into_segmented())?;
-        chart
-            .configure_mesh()
-            .disable_y_mesh()
-            .y_labels(rows.len())
-            .y_label_formatter(&|v| match v {
-                SegmentValue::CenterOf(y) | SegmentValue::Exact(y) => {
-                    labels.get((n - 1 - y) as usize).cloned().unwrap_or_default()
-                }
-                SegmentValue::Last => String::new(),
-            })
-            .light_line_style(TRANSPARENT)
-            .x_desc("paired change of abs_rel when the method is switched on (negative: it helps)")
-            .label_style((FONT, 12))
-            .axis_desc_style((FONT, 14))
-            .draw()?;
+        let x_desc = "paired change of abs_rel when the method is switched on (negative: it helps)";
+        let mut chart = row_chart(root, title, (extent, x_desc), &labels, 430)?;
         let grey = RGBColor(225, 225, 225);
         chart
             .draw_series(std::iter::once(Rectangle::new(
@@ -114,14 +95,7 @@ pub fn figure(rows: &[ForestRow], margin: f64, title: &str) -> Result<Option<Vec
             )?
             .label("paper (Tables 2 and 3)")
             .legend(|(x, y)| Cross::new((x, y), 5, PAPER.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 13))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()?;
-        Ok::<(), DrawingAreaErrorKind<_>>(())
+        legend(&mut chart, SeriesLabelPosition::LowerRight)
     })?;
     Ok(Some(bytes))
 }

@@ -75,3 +75,65 @@ pub fn png<E: std::fmt::Display>(
 pub const OURS: RGBColor = RGBColor(31, 90, 180);
 /// See [`OURS`].
 pub const PAPER: RGBColor = RGBColor(200, 40, 40);
+
+/// The chart of a figure with one row per entry, top to bottom, on a signed x axis.
+pub(crate) type RowChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::ranged1d::SegmentedCoord<plotters::coord::types::RangedCoordi32>,
+    >,
+>;
+
+/// A drawing error of a bitmap figure.
+pub(crate) type DrawError<'b> =
+    DrawingAreaErrorKind<<BitMapBackend<'b> as DrawingBackend>::ErrorType>;
+
+/// The ablation and forest figures' chart: `labels` top to bottom in a label area of
+/// `label_width` pixels, x from `-extent` to `extent` described by `x_desc`, no grid.
+pub(crate) fn row_chart<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    title: &str,
+    (extent, x_desc): (f64, &str),
+    labels: &[String],
+    label_width: u32,
+) -> std::result::Result<RowChart<'a, 'b>, DrawError<'b>> {
+    let n = labels.len() as i32;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, (FONT, 18))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(label_width)
+        .build_cartesian_2d(-extent..extent, (0..n).into_segmented())?;
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .y_labels(labels.len())
+        .y_label_formatter(&|v| match v {
+            SegmentValue::CenterOf(y) | SegmentValue::Exact(y) => {
+                labels.get((n - 1 - y) as usize).cloned().unwrap_or_default()
+            }
+            SegmentValue::Last => String::new(),
+        })
+        .light_line_style(TRANSPARENT)
+        .x_desc(x_desc)
+        .label_style((FONT, 12))
+        .axis_desc_style((FONT, 14))
+        .draw()?;
+    Ok(chart)
+}
+
+/// The legend every figure draws: the series' labels in a framed box at `position`.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    position: SeriesLabelPosition,
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 13))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .position(position)
+        .draw()
+}

@@ -99,14 +99,7 @@ pub fn figure(results: &[RowResult], title: &str) -> Result<Option<Vec<u8>>> {
                 .label("paper, §5 text, per representation: R ≈ 3.6, S ≈ 31, L ≈ 12")
                 .legend(|(x, y)| Cross::new((x, y), 5, PAPER.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 13))
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
-        Ok::<(), DrawingAreaErrorKind<_>>(())
+        super::legend(&mut chart, SeriesLabelPosition::UpperRight)
     })?;
     Ok(Some(bytes))
 }
