@@ -104,14 +104,6 @@ impl ComputeDevice {
             }),
         }
     }
-
-    /// [`ComputeDevice::device`] with autodiff enabled (training).
-    ///
-    /// # Errors
-    /// As [`ComputeDevice::device`].
-    pub fn autodiff_device(self) -> Result<Device> {
-        Ok(self.device()?.autodiff())
-    }
 }
 
 impl std::fmt::Display for ComputeDevice {

@@ -36,8 +36,8 @@ pub fn figure(rows: &[ForestRow], margin: f64, title: &str) -> Result<Option<Vec
     let extent = rows
         .iter()
         .flat_map(|r| {
-            let (lo, hi) = r.interval.unwrap_or((f64::NAN, f64::NAN));
-            [Some(r.paper), r.mean, Some(lo), Some(hi), Some(margin)]
+            let (lo, hi) = r.interval.unzip();
+            [Some(r.paper), r.mean, lo, hi, Some(margin)]
         })
         .flatten()
         .filter(|v| v.is_finite())

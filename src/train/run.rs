@@ -20,6 +20,7 @@ use std::time::Instant;
 
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::Device;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
@@ -175,12 +176,13 @@ impl Curve {
         Ok(Curve { due: Some((every.max(1), validation)), points, path })
     }
 
-    /// Evaluates after `done` steps when a point is due there and not yet recorded.
+    /// Evaluates after `done` steps on `device` when a point is due there and not yet recorded.
     fn evaluate_due(
         &mut self,
         model: &crate::train::model::Model,
         config: &TrainConfig,
         done: u64,
+        device: &Device,
     ) -> Result<()> {
         let Some((every, validation)) = &self.due else {
             return Ok(());
@@ -189,8 +191,7 @@ impl Curve {
         if !due || self.points.iter().any(|p| p.step == done) {
             return Ok(());
         }
-        let point =
-            curve_point(&model.valid(), config, validation, done, &config.device.device()?)?;
+        let point = curve_point(&model.valid(), config, validation, done, device)?;
         self.points.push(point);
         write_atomic(&self.path, curve_csv(&self.points).as_bytes())
     }
@@ -271,7 +272,9 @@ pub fn run_row_in(
     }
 
     let supervision = Supervision::open(config, &root)?;
-    let device = config.device.autodiff_device()?;
+    // The device once: on a GPU backend each lookup enumerates the machine's devices.
+    let eval_device = config.device.device()?;
+    let device = eval_device.clone().autodiff();
     let optim = adam(config);
     let resuming = options.resume && !options.force;
     let (mut model, mut optim, mut state) = match checkpoint::latest(&dir) {
@@ -284,7 +287,7 @@ pub fn run_row_in(
     };
     start_run_dir(&dir, config, options)?;
     let mut curve = Curve::start(config, options, &root, &splits, &run, state.next_step)?;
-    curve.evaluate_due(&model, config, state.next_step)?;
+    curve.evaluate_due(&model, config, state.next_step, &eval_device)?;
     let names = Supervision::term_names(config);
     let bar = progress_bar(config, state.next_step, options.progress);
     let started = Instant::now();
@@ -323,7 +326,7 @@ pub fn run_row_in(
         state.next_step += 1;
         let done = state.next_step;
         let stopping = options.stop_after == Some(done) && done < config.steps;
-        curve.evaluate_due(&model, config, done)?;
+        curve.evaluate_due(&model, config, done, &eval_device)?;
         if done % config.checkpoint_every == 0 || done == config.steps || stopping {
             if options.checkpoints == Checkpoints::Periodic {
                 checkpoint::save(&dir, &model, &optim, &state)?;
@@ -348,7 +351,7 @@ pub fn run_row_in(
 
     let eval_started = Instant::now();
     let model = model.valid();
-    let predictions = predict(&model, config, &test, &config.device.device()?)?;
+    let predictions = predict(&model, config, &test, &eval_device)?;
     let metrics = run_metrics(config, &test, &predictions)?;
     let metrics_json = serde_json::to_vec_pretty(&metrics).expect("metrics serialise");
     write_atomic(&run.metrics(), &metrics_json)?;
@@ -358,7 +361,7 @@ pub fn run_row_in(
         saturation: predictions_saturation(config, &predictions),
         layout_prior: layout_prior_errors(&train, &test)?,
         regions: truth_regions(&test, &predictions)?,
-        components: component_activity(&model, config, &root, &splits, &config.device.device()?)?,
+        components: component_activity(&model, config, &root, &splits, &eval_device)?,
     };
     write_atomic(&run.diagnostics(), &serde_json::to_vec_pretty(&diagnostics).expect("json"))?;
     for (i, disp) in predictions.disparity.iter().take(config.depth_pngs).enumerate() {
