@@ -31,10 +31,9 @@ fn reflect(i: isize, n: usize) -> usize {
     }
 }
 
-/// monodepth2's SSIM loss map, f64.
-pub fn ssim_loss(x: &Image, y: &Image) -> Vec<f64> {
+/// The five 3x3 reflection-padded window means `[mx, my, E[x^2], E[y^2], E[xy]]` per pixel.
+fn ssim_moments(x: &Image, y: &Image) -> Vec<[f64; 5]> {
     let [bs, cs, hs, ws] = x.shape;
-    let (c1, c2) = (0.01f64.powi(2), 0.03f64.powi(2));
     let mut out = Vec::with_capacity(x.data.len());
     for b in 0..bs {
         for c in 0..cs {
@@ -51,16 +50,49 @@ pub fn ssim_loss(x: &Image, y: &Image) -> Vec<f64> {
                             }
                         }
                     }
-                    let [mx, my, xx, yy, xy] = m;
-                    let (sx, sy, sxy) = (xx - mx * mx, yy - my * my, xy - mx * my);
-                    let n = (2.0 * mx * my + c1) * (2.0 * sxy + c2);
-                    let d = (mx * mx + my * my + c1) * (sx + sy + c2);
-                    out.push(((1.0 - n / d) / 2.0).clamp(0.0, 1.0));
+                    out.push(m);
                 }
             }
         }
     }
     out
+}
+
+const SSIM_C1: f64 = 0.0001;
+const SSIM_C2: f64 = 0.0009;
+
+/// monodepth2's SSIM loss map, f64.
+pub fn ssim_loss(x: &Image, y: &Image) -> Vec<f64> {
+    ssim_moments(x, y)
+        .into_iter()
+        .map(|[mx, my, xx, yy, xy]| {
+            let (sx, sy, sxy) = (xx - mx * mx, yy - my * my, xy - mx * my);
+            let n = (2.0 * mx * my + SSIM_C1) * (2.0 * sxy + SSIM_C2);
+            let d = (mx * mx + my * my + SSIM_C1) * (sx + sy + SSIM_C2);
+            ((1.0 - n / d) / 2.0).clamp(0.0, 1.0)
+        })
+        .collect()
+}
+
+/// Per pixel, how far an f32 SSIM loss of images in [0, 1] may lie from [`ssim_loss`]:
+/// `1e-6 + 8 eps / (sx + sy + C2)` with the f64 variances. Derivation: every window moment is
+/// a sum of nine products of values in [0, 1], so its f32 error is a few `eps` (at most
+/// `4 eps` with the roundings of the products, the sum and the division); the variances and
+/// the covariance inherit twice that from `E[x^2] - mx^2`. Both factors of the ratio's error
+/// divide by the denominator's `sx + sy + C2` (the numerator's luminance factor is at most
+/// the denominator's), so `n / d` is off by at most `16 eps / (sx + sy + C2)` and the loss,
+/// `(1 - n / d) / 2`, by half that. Where the window is flat the bound is `8 eps / C2`,
+/// about 1e-3. A fixed 1e-5 was exceeded (by 1.03e-5) on proptest's shrunk case, now a test of
+/// its own in `properties.rs`.
+pub fn ssim_loss_f32_tolerance(x: &Image, y: &Image) -> Vec<f64> {
+    let eps = f32::EPSILON as f64;
+    ssim_moments(x, y)
+        .into_iter()
+        .map(|[mx, my, xx, yy, _]| {
+            let variances = (xx - mx * mx) + (yy - my * my);
+            1e-6 + 8.0 * eps / (variances.max(0.0) + SSIM_C2)
+        })
+        .collect()
 }
 
 /// The plain (unweighted) structure-contrast SSIM loss without luminance on the VALID

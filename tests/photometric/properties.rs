@@ -39,8 +39,12 @@ proptest! {
         let yx = values(ssim_loss(t(&y), t(&x)));
         prop_assert_eq!(&xy, &yx);
         prop_assert!(xy.iter().all(|v| (0.0..=1.0).contains(v)));
-        let expected = oracle::ssim_loss(&Image::new(SHAPE, &x), &Image::new(SHAPE, &y));
-        close(&xy, &expected, 1e-5, "ssim_loss")?;
+        let (x, y) = (Image::new(SHAPE, &x), Image::new(SHAPE, &y));
+        let (expected, tolerance) = (oracle::ssim_loss(&x, &y), oracle::ssim_loss_f32_tolerance(&x, &y));
+        prop_assert_eq!(xy.len(), expected.len());
+        for (i, ((a, e), tol)) in xy.iter().zip(&expected).zip(&tolerance).enumerate() {
+            prop_assert!((*a as f64 - e).abs() <= *tol, "ssim_loss [{}]: {} vs f64 {} (tolerance {})", i, a, e, tol);
+        }
     }
 
     #[test]
@@ -220,6 +224,70 @@ fn ssim_loss_reflection_pad_excludes_the_edge() {
     let expected = oracle::ssim_loss(&Image::new([1, 1, 2, 3], &x), &Image::new([1, 1, 2, 3], &y));
     for (a, e) in out.iter().zip(&expected) {
         assert!((*a as f64 - e).abs() <= 1e-6, "{a} vs {e}");
+    }
+}
+
+/// proptest's shrunk case that exceeded the former fixed tolerance of 1e-5 (by 1.03e-5): the
+/// f32 SSIM loss stays within the derived per-pixel bound
+/// ([`oracle::ssim_loss_f32_tolerance`]) on it.
+#[test]
+fn ssim_loss_stays_within_the_f32_bound_on_the_case_that_broke_a_fixed_tolerance() {
+    let x: [f32; PIXELS] = [
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.9811546, 0.8297993, 0.0, 0.0, 0.0,
+        0.9530861, 0.802303, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ];
+    let y: [f32; PIXELS] = [
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.34311205,
+        0.4370335,
+        0.0,
+        0.0,
+        0.0,
+        0.30810764,
+        0.42944095,
+        0.032485295,
+        0.30454245,
+        0.76712507,
+        0.5038107,
+        0.8735688,
+        0.4465483,
+        0.6236098,
+        0.96021473,
+        0.887194,
+        0.9794158,
+        0.35313413,
+        0.4817596,
+        0.9284177,
+        0.51701397,
+        0.5669376,
+        0.31239864,
+        0.24429892,
+        0.0074147196,
+        0.014595338,
+        0.7270957,
+        0.5723214,
+        0.14480254,
+        0.71950424,
+    ];
+    let device = default_device();
+    let out =
+        values(ssim_loss(tensor4(SHAPE, x.to_vec(), &device), tensor4(SHAPE, y.to_vec(), &device)));
+    let (x, y) = (Image::new(SHAPE, &x), Image::new(SHAPE, &y));
+    let (expected, tolerance) =
+        (oracle::ssim_loss(&x, &y), oracle::ssim_loss_f32_tolerance(&x, &y));
+    assert_eq!(out.len(), PIXELS);
+    for (i, ((a, e), tol)) in out.iter().zip(&expected).zip(&tolerance).enumerate() {
+        assert!((*a as f64 - e).abs() <= *tol, "[{i}]: {a} vs f64 {e} (tolerance {tol})");
     }
 }
 
