@@ -123,10 +123,11 @@ pub fn collect(results: &Path, group: &str) -> Result<Vec<RowResult>> {
         .collect()
 }
 
-/// A finished pose warm-up ([`crate::train::warmup`]) of the profile.
+/// A finished warm-up ([`crate::train::warmup`]) of the profile.
 #[derive(Debug, Clone)]
 pub struct WarmupResult {
-    /// Its folder name under `results/<profile>/warmup/` (`<row>-<steps>steps-seed<seed>`).
+    /// Its folder name under `results/<profile>/warmup/`
+    /// (`<row>[-<encoder>]-<steps>steps-seed<seed>`).
     pub name: String,
     /// Its metrics.
     pub metrics: RunMetrics,
@@ -231,7 +232,7 @@ pub fn render(
     }
     if !warmups.is_empty() {
         out.push_str(
-            "\nPose warm-ups (the runs whose pose nets the rows start from; \
+            "\nWarm-ups (the runs whose pose nets and depth encoders the rows start from; \
              `results/<profile>/warmup/<name>/`):\n\n| warm-up | abs_rel | a1 | ratio med / std | steps | weights |\n|---|---|---|---|---|---|\n",
         );
         for w in warmups {

@@ -45,7 +45,7 @@ impl RunChoices {
             batch_size: Some(config.batch_size),
             encoder_weights: match &config.encoder_init {
                 EncoderInit::Pretrained(w) => Some(w.clone()),
-                EncoderInit::Seeded => None,
+                EncoderInit::Seeded | EncoderInit::WarmUp => None,
             },
             pose_encoder_weights: match &config.pose_init {
                 PoseInit::Pretrained(w) => Some(w.clone()),
@@ -110,6 +110,11 @@ impl RunChoices {
         };
         if let Some(pose) = pose {
             config.pose_init = PoseInit::Pretrained(pose);
+            // Without a warm-up there is no warm-up encoder: a depth encoder without a file
+            // starts from the seed.
+            if config.encoder_init == EncoderInit::WarmUp {
+                config.encoder_init = EncoderInit::Seeded;
+            }
         }
         Ok(config)
     }

@@ -171,6 +171,12 @@ pub enum EncoderInit {
     /// row on the mini profile: no ImageNet weights can be downloaded here).
     #[default]
     Seeded,
+    /// The depth encoder of the shared warm-up the pose net starts from
+    /// ([`PoseInit::WarmUp`]): the warm-up row trained with this row's encoder from scratch
+    /// for its steps under the same profile and seed ([`crate::train::warmup`]). The mini
+    /// profile's stand-in for the ImageNet weights the paper's depth encoders start from
+    /// (DIFFERENCE(encoder-warmup)); the depth decoder still starts from the seed.
+    WarmUp,
     /// ImageNet weights from a user's file (torchvision or efficientnet_pytorch layout), as
     /// the paper's encoders start.
     Pretrained(WeightsFile),
@@ -247,7 +253,7 @@ pub struct TrainConfig {
     /// net's) when it is not the references' 1: [`MINI_TRANSLATION_SCALE`] on the mini
     /// profile (DIFFERENCE(depth-unit-mini)); absent otherwise.
     pub translation_scale: Option<f64>,
-    /// Where the pose net's weights start (the depth net always starts from its seed).
+    /// Where the pose net's weights start.
     pub pose_init: PoseInit,
     /// Adam and the schedule.
     pub optimizer: OptimizerConfig,
@@ -351,7 +357,10 @@ impl TrainConfig {
             eval_batch_size: 4,
             depth_pngs: 3,
             encoder: encoder_kind(s.depth_encoder),
-            encoder_init: EncoderInit::Seeded,
+            encoder_init: match profile {
+                TrainProfile::Mini => EncoderInit::WarmUp,
+                TrainProfile::Smoke | TrainProfile::Full => EncoderInit::Seeded,
+            },
             efficientnet_bn_momentum: match (profile, encoder_kind(s.depth_encoder).config()) {
                 (TrainProfile::Mini, EncoderConfig::EfficientNet(_)) => {
                     Some(MINI_EFFICIENTNET_BN_MOMENTUM)
@@ -434,7 +443,9 @@ impl TrainConfig {
         if self.batch_size != batch_size {
             group += &format!("-b{}", self.batch_size);
         }
-        if !self.encoder_init.is_seeded() || matches!(self.pose_init, PoseInit::Pretrained(_)) {
+        if matches!(self.encoder_init, EncoderInit::Pretrained(_))
+            || matches!(self.pose_init, PoseInit::Pretrained(_))
+        {
             group += "-pretrained";
         }
         group + &device_suffix(self.device) + &signal_suffix(self.signal)
@@ -529,7 +540,7 @@ pub fn warmup_row(representation: Representation) -> &'static str {
 /// 0.2) the R rows' median depth ends at 1.03-1.06 against a floor of 1 and the S rows' at
 /// 0.11-0.16 against 0.1 (DIFFERENCE(depth-unit-mini)).
 pub const MINI_SIGMOID_START: f64 = 0.1;
-/// Steps of the mini profile's pose warm-up (run once, shared by every row).
+/// Steps of the mini profile's warm-up (run once per seed and depth encoder, shared by the rows).
 pub const MINI_WARMUP_STEPS: u64 = 100;
 /// The factor on the predicted translations on the mini profile: the pose net's
 /// `t = 10 x 0.01 p` (monodepth2: `0.01 p`), and the motion net's after its learned scale. From random weights the translation grows by

@@ -325,6 +325,14 @@ impl TryFrom<ConfigFile> for TrainConfig {
         {
             return Err(format!("expected a finite positive `translation_scale`, found {factor}"));
         }
+        if f.encoder_init == EncoderInit::WarmUp && !matches!(f.pose_init, PoseInit::WarmUp { .. })
+        {
+            return Err(format!(
+                "expected `pose_init` to name the warm-up that `encoder_init` \"warm_up\" starts \
+                 the depth encoder from, found {:?}",
+                f.pose_init
+            ));
+        }
         Ok(TrainConfig {
             row: f.row,
             profile: f.profile,

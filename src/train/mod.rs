@@ -18,7 +18,7 @@
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
 //! | [`run_dir`] | a run folder's file names and its state (empty, unfinished, finished, diverged, stale) |
 //! | [`supervision`] | what a run learns from: self-supervision or an oracle (exact poses, true depth) |
-//! | [`warmup`] | the shared pose warm-up the mini rows' pose nets start from |
+//! | [`warmup`] | the shared warm-up the mini rows start their pose nets and depth encoders from |
 //! | [`reference`] | reference points without training: the layout prior |
 //! | [`components`] | whether the brightness transform, the uncertainty map and the motion map act |
 //! | [`prerequisites`] | what a run starts from (the warm-up), trained before it; `run_row` |

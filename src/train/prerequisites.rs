@@ -1,15 +1,15 @@
 //! What a row's run needs before its first step, planned explicitly, and [`run_row`]: the
 //! prerequisites first, then the row.
 //!
-//! Today there is one kind, the shared pose warm-up ([`crate::train::warmup`],
-//! DIFFERENCE(pose-warmup)). [`prerequisites`] lists what a configuration needs;
+//! Today there is one kind, the shared warm-up of the pose net and the depth encoder
+//! ([`crate::train::warmup`], DIFFERENCE(pose-warmup), DIFFERENCE(encoder-warmup)). [`prerequisites`] lists what a configuration needs;
 //! [`prepare`] trains (or resumes, or reuses) each and returns the row's
 //! [`StartingPoint`]; the trainer ([`run_row_in`]) then starts from it and never trains
 //! anything but its own configuration:
 //!
 //! ```text
 //! run_row(config) -> prepare(config) -> run_row_in(warm-up, Seeded)    once per profile and seed
-//!                 -> run_row_in(config, PoseWarmUp(finished))
+//!                 -> run_row_in(config, WarmUp(finished))
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -26,8 +26,9 @@ use crate::train::warmup::{FinishedWarmup, StartingPoint, warmup_config, warmup_
 /// A run another run starts from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Prerequisite {
-    /// The shared pose warm-up: `config` trained from scratch into `dir`.
-    PoseWarmUp {
+    /// The shared warm-up (pose net and depth encoder): `config` trained from scratch into
+    /// `dir`.
+    WarmUp {
         /// The warm-up's configuration ([`warmup_config`]).
         config: TrainConfig,
         /// Its folder ([`warmup_dir`]).
@@ -39,16 +40,17 @@ impl Prerequisite {
     /// Whether it has finished (its `checksums.json` exists; [`prepare`] checks it).
     pub fn finished(&self) -> bool {
         match self {
-            Prerequisite::PoseWarmUp { dir, .. } => RunDir::new(dir).checksums().is_file(),
+            Prerequisite::WarmUp { dir, .. } => RunDir::new(dir).checksums().is_file(),
         }
     }
 
     /// One line for the progress output.
     pub fn describe(&self) -> String {
         match self {
-            Prerequisite::PoseWarmUp { config, dir } => format!(
-                "pose warm-up: row {} for {} steps from scratch, shared by every {} row of seed {} ({})",
+            Prerequisite::WarmUp { config, dir } => format!(
+                "warm-up: row {} with a {} depth encoder for {} steps from scratch, shared by every {} row of seed {} that has this encoder ({})",
                 config.row,
+                config.encoder.name(),
                 config.steps,
                 config.profile.name(),
                 config.seed,
@@ -66,7 +68,7 @@ pub fn prerequisites(config: &TrainConfig, runs_dir: &Path) -> Result<Vec<Prereq
     Ok(warmup_config(config)?
         .map(|warmup| {
             let dir = warmup_dir(runs_dir, &warmup);
-            Prerequisite::PoseWarmUp { config: warmup, dir }
+            Prerequisite::WarmUp { config: warmup, dir }
         })
         .into_iter()
         .collect())
@@ -82,7 +84,7 @@ pub fn prepare(config: &TrainConfig, options: &RunOptions) -> Result<StartingPoi
     let mut start = StartingPoint::Seeded;
     for prerequisite in prerequisites(config, &options.runs_dir)? {
         match &prerequisite {
-            Prerequisite::PoseWarmUp { config: warmup, dir } => {
+            Prerequisite::WarmUp { config: warmup, dir } => {
                 let wait = || {
                     if options.progress {
                         eprintln!(
@@ -93,7 +95,7 @@ pub fn prepare(config: &TrainConfig, options: &RunOptions) -> Result<StartingPoi
                 };
                 let train = || train_warmup(&prerequisite, warmup, dir, options);
                 build_once(dir, || prerequisite.finished(), wait, train)?;
-                start = StartingPoint::PoseWarmUp(Box::new(FinishedWarmup::read(dir, warmup)?));
+                start = StartingPoint::WarmUp(Box::new(FinishedWarmup::read(dir, warmup)?));
             }
         }
     }

@@ -374,7 +374,7 @@ pub fn run_row_in(
         cpu: cpu_fingerprint(),
         depth_encoder_weights: match &config.encoder_init {
             EncoderInit::Pretrained(weights) => Some(weights.sha256.clone()),
-            EncoderInit::Seeded => None,
+            EncoderInit::Seeded | EncoderInit::WarmUp => None,
         },
         pose_encoder_weights: match &config.pose_init {
             PoseInit::Pretrained(weights) => Some(weights.sha256.clone()),

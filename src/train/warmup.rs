@@ -1,5 +1,5 @@
-//! The shared pose warm-up: the mini profile's stand-in for the ImageNet weights the paper's
-//! networks start from (DIFFERENCE(pose-warmup)).
+//! The shared warm-up: the mini profile's stand-in for the ImageNet weights the paper's
+//! networks start from (DIFFERENCE(pose-warmup), DIFFERENCE(encoder-warmup)).
 //!
 //! From random weights, auto-masking traps the pose net in a lateral motion on the synthetic
 //! data: a sideways translation explains the flow of one half of the image, and auto-masking
@@ -7,15 +7,18 @@
 //! true forward motion is added (REPRODUCING.md, findings; `examples/pose_probe.rs`).
 //! Without auto-masking the same pose net learns the forward motion. So every row whose
 //! [`PoseInit`] is [`PoseInit::WarmUp`] starts its pose net from the pose net of one warm-up
-//! run: the warm-up row (S1) trained from scratch for its steps under the same profile and
-//! seed. The depth networks still start from their seeds, and the optimiser from zero.
+//! run: the warm-up row (S1 or R1) trained from scratch for its steps under the same profile
+//! and seed. A row whose [`EncoderInit`] is [`EncoderInit::WarmUp`] (every mini row) also
+//! starts its depth encoder from the warm-up's, which is then trained with the row's own
+//! encoder; its depth decoder starts from its seed, and the optimiser from zero.
 //!
 //! The warm-up is an ordinary run with all its outputs, kept in
-//! `runs/<profile>/warmup/<row>-<steps>steps-seed<seed>/`. It is a prerequisite of the rows
-//! that start from it, planned and trained (or resumed) by [`crate::train::prerequisites`]
-//! before the row, and reused by every later row. This module holds its configuration, its
-//! folder, the check of a finished one ([`FinishedWarmup::read`]) and the start it gives
-//! ([`initial_model`]); nothing here trains.
+//! `runs/<profile>/warmup/<row>[-<encoder>]-<steps>steps-seed<seed>/` (the encoder named when it
+//! is not the warm-up row's own ResNet-18). It is a prerequisite of the rows that start from it,
+//! planned and trained (or resumed) by [`crate::train::prerequisites`] before the row, and
+//! reused by every later row. This module holds its configuration, its folder, the check of a
+//! finished one ([`FinishedWarmup::read`]) and the start it gives ([`initial_model`]); nothing
+//! here trains.
 
 use std::path::{Path, PathBuf};
 
@@ -25,13 +28,15 @@ use burn::tensor::Device;
 use crate::error::{Error, Result};
 use crate::nn::pose::{PoseDecoder, PoseNet};
 use crate::train::checkpoint;
-use crate::train::config::{PoseInit, TrainConfig, device_suffix};
+use crate::train::config::{EncoderInit, PoseInit, TrainConfig, device_suffix, encoder_kind};
 use crate::train::model::Model;
 use crate::train::pretrained::load_pretrained;
 use crate::train::rows::find_rows;
 use crate::train::run_dir::{RunChecksums, RunDir};
 
-/// The warm-up run `config` starts from, if any (its own pose net starts from scratch).
+/// The warm-up run `config` starts from, if any: the warm-up row under the same profile and
+/// seed for its steps, every network from scratch; with `config`'s depth encoder when
+/// `config` starts its depth encoder from the warm-up ([`EncoderInit::WarmUp`]).
 ///
 /// # Errors
 /// If the warm-up row is unknown.
@@ -42,15 +47,28 @@ pub fn warmup_config(config: &TrainConfig) -> Result<Option<TrainConfig>> {
     let row = find_rows(std::slice::from_ref(row))?.remove(0);
     let mut warmup = TrainConfig::resolve(&row, config.profile, config.seed)?.with_steps(*steps);
     warmup.pose_init = PoseInit::Scratch;
+    warmup.encoder_init = EncoderInit::Seeded;
+    if config.encoder_init == EncoderInit::WarmUp {
+        warmup.encoder = config.encoder;
+        warmup.efficientnet_bn_momentum = config.efficientnet_bn_momentum;
+    }
     warmup.device = config.device;
     Ok(Some(warmup))
 }
 
-/// `<runs>/<profile>/warmup/<row>-<steps>steps-seed<seed>`, with `-<device>` for a warm-up on
-/// a GPU backend.
+/// `<runs>/<profile>/warmup/<row>[-<encoder>]-<steps>steps-seed<seed>`: the encoder in lower
+/// case (`S1-resnet-50-100steps-seed2021`) when it is not the warm-up row's own, and
+/// `-<device>` at the end for a warm-up on a GPU backend.
 pub fn warmup_dir(runs_dir: &Path, warmup: &TrainConfig) -> PathBuf {
+    let own = find_rows(std::slice::from_ref(&warmup.row))
+        .ok()
+        .map(|rows| encoder_kind(rows[0].settings.depth_encoder));
+    let encoder = match own {
+        Some(own) if own == warmup.encoder => String::new(),
+        _ => format!("-{}", warmup.encoder.name().to_ascii_lowercase()),
+    };
     runs_dir.join(warmup.profile.name()).join("warmup").join(format!(
-        "{}-{}steps-seed{}{}",
+        "{}{encoder}-{}steps-seed{}{}",
         warmup.row,
         warmup.steps,
         warmup.seed,
@@ -107,13 +125,15 @@ pub enum StartingPoint {
     /// Every network from the run's seed.
     Seeded,
     /// The pose net from a finished warm-up's, the rest from the seed.
-    PoseWarmUp(Box<FinishedWarmup>),
+    WarmUp(Box<FinishedWarmup>),
 }
 
 /// The networks of `config` at step 0: [`Model::new`], with the encoders a user's ImageNet
 /// weights start loaded ([`load_pretrained`]) and the warm-up's pose net in place of the
-/// seeded one when the row starts from one. A brightness head, which the warm-up row
-/// has not, keeps its own start (a = 1, b = 0).
+/// seeded one when the row starts from one, and its depth encoder too when the row's
+/// [`EncoderInit`] is [`EncoderInit::WarmUp`]. A brightness head, which the warm-up row
+/// has not, keeps its own start (a = 1, b = 0); the depth decoder and the motion net keep
+/// their seeded ones.
 ///
 /// # Errors
 /// If `start` is not the start `config` needs (a warm-up row given none, or another
@@ -127,14 +147,12 @@ pub fn initial_model(
     let mut model = load_pretrained(Model::new(config, device), config)?;
     let finished = match (warmup_config(config)?, start) {
         (None, StartingPoint::Seeded) => return Ok(model),
-        (Some(warmup), StartingPoint::PoseWarmUp(finished)) if finished.config == warmup => {
-            finished
-        }
+        (Some(warmup), StartingPoint::WarmUp(finished)) if finished.config == warmup => finished,
         (needed, given) => {
             let needed = needed.map_or("none".to_string(), |w| format!("the warm-up {}", w.row));
             let given = match given {
                 StartingPoint::Seeded => "a seeded start".to_string(),
-                StartingPoint::PoseWarmUp(f) => format!("the warm-up in {}", f.dir.display()),
+                StartingPoint::WarmUp(f) => format!("the warm-up in {}", f.dir.display()),
             };
             return Err(Error::invalid(
                 "training start",
@@ -160,6 +178,9 @@ pub fn initial_model(
                 finished.dir.display()
             ),
         ));
+    }
+    if config.encoder_init == EncoderInit::WarmUp {
+        model.depth_encoder = trained.depth_encoder;
     }
     let PoseNet { encoder, decoder } = trained.pose;
     model.pose = PoseNet {

@@ -255,7 +255,20 @@ fn command_line_choices_enter_the_config_and_its_group() {
     assert!(error.contains("--pose-encoder-weights") && error.contains("ResNet-50"), "{error}");
     let pose = WeightsFile { file: "r18.pth".into(), sha256: "cd".into() };
     let both = RunChoices { pose_encoder_weights: Some(pose.clone()), ..choices.clone() };
-    assert_eq!(both.apply(resolve("ResNet-50")).unwrap().pose_init, PoseInit::Pretrained(pose));
+    assert_eq!(
+        both.apply(resolve("ResNet-50")).unwrap().pose_init,
+        PoseInit::Pretrained(pose.clone())
+    );
+    // On the mini profile the depth encoder starts from the warm-up, which a pose encoder
+    // from a file replaces: the depth encoder then starts from its seed, or from its file.
+    let mini =
+        TrainConfig::resolve(&super::row("M3"), TrainProfile::Mini, DEFAULT_RUN_SEED).unwrap();
+    assert_eq!(mini.encoder_init, EncoderInit::WarmUp);
+    let pose_only = RunChoices { pose_encoder_weights: Some(pose), ..RunChoices::default() };
+    let applied = pose_only.apply(mini.clone()).unwrap();
+    assert_eq!(applied.encoder_init, EncoderInit::Seeded);
+    assert_eq!(applied.run_group(), "mini-pretrained");
+    assert_eq!(choices.apply(mini).unwrap().encoder_init, EncoderInit::Pretrained(weights));
     for (bad, what) in [
         (RunChoices { resolution: Some((100, 64)), ..RunChoices::default() }, "100x64"),
         (RunChoices { resolution: Some((32, 64)), ..RunChoices::default() }, "32x64"),
