@@ -1,6 +1,9 @@
 //! Truth diagnostics on hand-made cases whose answers are counted by hand.
 
-use monodepth_repro::data::drive_files::{read_camera_positions, read_exposure};
+use monodepth_repro::data::drive_files::{read_camera_positions, read_exposure, read_poses};
+use monodepth_repro::diagnostics::occlusion::{
+    FrameDepth, Visibility, target_to_source, true_visibility,
+};
 use monodepth_repro::diagnostics::{
     DepthBounds, FrameClass, depth_edges, frame_class, mask_agreement, region_errors, saturation,
 };
@@ -33,6 +36,8 @@ fn the_drive_files_read_back_and_a_damaged_line_names_the_file_and_the_line() {
     std::fs::write(dir.join("poses_02.txt"), "1 0 0 0.5 0 1 0 -1 0 0 1 2\n").unwrap();
     std::fs::write(dir.join("exposure_02.txt"), "1 0\n1.25 -0.05\n").unwrap();
     assert_eq!(read_camera_positions(root.path(), folder).unwrap(), Some(vec![[0.5, -1.0, 2.0]]));
+    let pose = [[1.0, 0.0, 0.0, 0.5], [0.0, 1.0, 0.0, -1.0], [0.0, 0.0, 1.0, 2.0]];
+    assert_eq!(read_poses(root.path(), folder).unwrap(), Some(vec![pose]), "row-major rows");
     assert_eq!(read_exposure(root.path(), folder).unwrap(), Some(vec![(1.0, 0.0), (1.25, -0.05)]));
     std::fs::write(dir.join("poses_02.txt"), "1 0 0 0.5 0 1 0 -1 0 0 1 2\n1 0 0 x\n").unwrap();
     let e = read_camera_positions(root.path(), folder).unwrap_err().to_string();
@@ -127,4 +132,87 @@ fn the_layout_prior_averages_each_pixel_over_the_maps_that_have_it() {
     // Pixel 0: (2 + 4) / 2; pixel 1: only the second map has it; pixel 2: none has it, so it
     // gets the mean of all valid values, (2 + 4 + 6) / 3.
     assert_eq!(mean.finish(), Some(vec![3.0, 6.0, 4.0]));
+}
+
+/// A 4x3 image with a pinhole at its centre column, focal length 1 pixel per unit.
+const SIZE: (usize, usize) = (4, 3);
+const CAMERA: (f64, f64, f64, f64) = (1.0, 1.0, 1.5, 1.0);
+const IDENTITY: [[f64; 4]; 3] = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
+
+fn visibility(
+    target: (&[f32], &[bool]),
+    source: (&[f32], &[bool]),
+    transform: [[f64; 4]; 3],
+) -> Vec<Visibility> {
+    true_visibility(
+        FrameDepth { depth: target.0, moving: target.1 },
+        FrameDepth { depth: source.0, moving: source.1 },
+        SIZE,
+        CAMERA,
+        transform,
+    )
+}
+
+#[test]
+fn true_visibility_finds_the_occluded_the_out_of_view_and_the_unknown_pixels() {
+    use Visibility::*;
+    let still = [false; 12];
+    let wall = [10.0f32; 12];
+    // The same camera: every pixel is seen where it is.
+    assert_eq!(visibility((&wall, &still), (&wall, &still), IDENTITY), vec![Visible; 12]);
+    // A nearer surface in the source at pixels 5 and 6 (4.0, and 9.6 within the 5% margin).
+    let mut covered = wall;
+    covered[5] = 4.0;
+    covered[6] = 9.6;
+    let seen = visibility((&wall, &still), (&covered, &still), IDENTITY);
+    assert_eq!(seen[5], Occluded);
+    assert_eq!(seen[6], Visible, "4% nearer is the same surface");
+    assert_eq!(seen.iter().filter(|v| **v == Occluded).count(), 1);
+    // The source camera 10 units to the right (x + 10 in its coordinates is x here): the
+    // wall at depth 10 shifts by one pixel to the left, so column 0 leaves the view.
+    let mut right = IDENTITY;
+    right[0][3] = -10.0;
+    let seen = visibility((&wall, &still), (&wall, &still), right);
+    for (p, v) in seen.iter().enumerate() {
+        assert_eq!(*v, if p % 4 == 0 { OutOfView } else { Visible }, "pixel {p}");
+    }
+    // A source 20 units ahead: the wall is behind its camera.
+    let mut ahead = IDENTITY;
+    ahead[2][3] = -20.0;
+    assert_eq!(visibility((&wall, &still), (&wall, &still), ahead), vec![OutOfView; 12]);
+    // No truth: sky in the target (pixel 0), a moving target pixel (1), a moving source pixel
+    // (2), sky in the source (3).
+    let (mut target, mut moving, mut source, mut source_moving) = (wall, still, wall, still);
+    target[0] = 0.0;
+    moving[1] = true;
+    source_moving[2] = true;
+    source[3] = 0.0;
+    let seen = visibility((&target, &moving), (&source, &source_moving), IDENTITY);
+    assert_eq!(&seen[..5], &[Unknown, Unknown, Unknown, Unknown, Visible]);
+    assert!(Occluded.hidden() && OutOfView.hidden() && !Visible.hidden() && !Unknown.hidden());
+}
+
+#[test]
+fn target_to_source_composes_the_inverse_source_pose_with_the_target_pose() {
+    // The target at the origin, the source 1 unit further along z and turned 90 degrees
+    // about y (its z axis along the world's x).
+    let target = IDENTITY;
+    let source = [[0.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 1.0]];
+    let m = target_to_source(target, source);
+    // The world point (0, 0, 5) (the target's camera coordinates): relative to the source,
+    // (0, 0, 4) in the world, which is the source's (-4, 0, 0).
+    let x = [0.0, 0.0, 5.0];
+    let mapped: Vec<f64> =
+        m.iter().map(|r| r[0] * x[0] + r[1] * x[1] + r[2] * x[2] + r[3]).collect();
+    for (a, e) in mapped.iter().zip([-4.0, 0.0, 0.0]) {
+        assert!((a - e).abs() < 1e-12, "{mapped:?}");
+    }
+    assert_eq!(target_to_source(source, source), IDENTITY, "a frame to itself");
+}
+
+#[test]
+#[should_panic(expected = "the source has 11 depths")]
+fn true_visibility_refuses_frames_of_another_size() {
+    let (wall, short) = ([10.0f32; 12], [10.0f32; 11]);
+    visibility((&wall, &[false; 12]), (&short, &[false; 11]), IDENTITY);
 }

@@ -1,5 +1,6 @@
 //! The per-drive truth files the generator writes beside the images (synthetic data only):
-//! `poses_02.txt` (each frame's camera-to-world pose, the first three rows of the 4x4 matrix)
+//! `poses_02.txt` (each frame's camera-to-world pose, the first three rows of the 4x4 matrix,
+//! row-major)
 //! and `exposure_02.txt` (each frame's `gain bias`). Real KITTI has neither: both readers
 //! then return `None`.
 
@@ -38,9 +39,26 @@ pub fn read_exposure(root: &Path, folder: &str) -> Result<Option<Vec<(f64, f64)>
 /// # Errors
 /// An unreadable file, or a line that is not 12 finite numbers.
 pub fn read_camera_positions(root: &Path, folder: &str) -> Result<Option<Vec<[f64; 3]>>> {
+    let poses = read_poses(root, folder)?;
+    Ok(poses.map(|poses| poses.iter().map(|p| [p[0][3], p[1][3], p[2][3]]).collect()))
+}
+
+/// Per-frame camera-to-world pose `[R | t]` (the first three rows of the 4x4 matrix) from a
+/// drive's `poses_02.txt`; `None` when the file is absent.
+///
+/// # Errors
+/// An unreadable file, or a line that is not 12 finite numbers.
+pub fn read_poses(root: &Path, folder: &str) -> Result<Option<Vec<[[f64; 4]; 3]>>> {
     let path = poses_path(root, folder);
     let rows = read_rows(&path, 12, "12 numbers (the pose's first three rows)")?;
-    Ok(rows.map(|rows| rows.iter().map(|r| [r[3], r[7], r[11]]).collect()))
+    Ok(rows.map(|rows| {
+        rows.iter()
+            .map(|r| {
+                let row = |i: usize| [r[4 * i], r[4 * i + 1], r[4 * i + 2], r[4 * i + 3]];
+                [row(0), row(1), row(2)]
+            })
+            .collect()
+    }))
 }
 
 /// The lines of `path` as `width` finite numbers each; `None` when the file is absent.

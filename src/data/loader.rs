@@ -352,13 +352,7 @@ impl KittiDataset {
     /// resolution, row-major, true = moving) and its `(width, height)`.
     pub fn moving_mask(&self, index: usize) -> Result<(Vec<bool>, (u32, u32))> {
         let entry = &self.entries[index];
-        let path = layout::moving_mask_path(&self.root, &entry.folder, entry.frame, entry.side);
-        let bytes = crate::data::io::read(&path)?;
-        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
-            .map_err(|e| Error::parse(&path, format!("expected an 8-bit grey mask PNG: {e}")))?
-            .to_luma8();
-        let size = img.dimensions();
-        Ok((img.as_raw().iter().map(|&v| v > 127).collect(), size))
+        read_mask_png(&layout::moving_mask_path(&self.root, &entry.folder, entry.frame, entry.side))
     }
 
     /// Evaluation ground truth of sample `index` from `source`, at the ground truth's own
@@ -385,4 +379,18 @@ impl KittiDataset {
             }
         }
     }
+}
+
+/// A moving-object mask PNG (255 = moving), row-major, true = moving, and its
+/// `(width, height)`.
+///
+/// # Errors
+/// An unreadable file or one that is not a PNG.
+pub fn read_mask_png(path: &Path) -> Result<(Vec<bool>, (u32, u32))> {
+    let bytes = crate::data::io::read(path)?;
+    let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        .map_err(|e| Error::parse(path, format!("expected an 8-bit grey mask PNG: {e}")))?
+        .to_luma8();
+    let size = img.dimensions();
+    Ok((img.as_raw().iter().map(|&v| v > 127).collect(), size))
 }

@@ -462,6 +462,7 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         truth::render_saturation(&diagnostics),
         truth::render_regions(&diagnostics),
         crate::results::components::render_components(&diagnostics),
+        crate::results::masks::render_masks(&diagnostics),
         truth::render_curves(&curves),
         if registered {
             crate::results::preregistration::render(&registration, &outcomes)

@@ -202,18 +202,8 @@ pub fn loss(
     let mut smoothness = Vec::new();
     let mut brightness = Vec::new();
     for (s, scale) in outputs.scales.iter().enumerate() {
-        let depth = scale.depth[1].clone().ok_or_else(|| missing("the target's depth"))?;
-        let cam_points = backproject_depth(depth, inv_k.clone());
-        let mut errors = Vec::new();
-        let mut consistent = Vec::new();
-        for (j, (source, f)) in outputs.sources.iter().zip([0usize, 2]).enumerate() {
-            let points =
-                transform_points(cam_points.clone(), source.transform.clone(), fields[j].clone());
-            let (error, kept) = source_error(plan, frames, scale, source, f, points, &k)?;
-            errors.push(error);
-            consistent.extend(kept);
-        }
-        let (reduced, counted) = reduce_sources(plan.occlusion, Tensor::cat(errors, 1), consistent);
+        let (errors, consistent) = source_errors(plan, outputs, frames, (&k, &inv_k), &fields, s)?;
+        let (reduced, counted) = reduce_sources(plan.occlusion, errors, consistent);
         let reduced = match (plan.auto_mask, identity.as_ref()) {
             (AutoMasking::On { .. }, Some(identity)) => {
                 let noise = inputs.tie_noise.get(s).cloned().ok_or_else(|| {
@@ -264,6 +254,37 @@ pub fn loss(
     })
 }
 
+/// The warped sources' photometric errors `[B, 2, H, W]` (source -1 first) at output scale
+/// `s`, and for the depth-consistency rows each source's consistency mask `[B, 1, H, W]`
+/// (empty otherwise): the part of [`loss`] before the reduction over the sources, which the
+/// mask diagnostics (`crate::train::mask_truth`) read too. `camera` is `(K, K^-1)`, `fields`
+/// the motion residuals of [`motion_terms`].
+///
+/// # Errors
+/// If `outputs` lack a prediction the plan needs at this scale.
+pub(crate) fn source_errors(
+    plan: &LossPlan,
+    outputs: &StepOutputs,
+    frames: &StepFrames,
+    camera: (&Tensor<3>, &Tensor<3>),
+    fields: &[Option<Tensor<3>>; 2],
+    s: usize,
+) -> Result<(Tensor<4>, Vec<Tensor<4>>)> {
+    let scale = &outputs.scales[s];
+    let depth = scale.depth[1].clone().ok_or_else(|| missing("the target's depth"))?;
+    let cam_points = backproject_depth(depth, camera.1.clone());
+    let mut errors = Vec::new();
+    let mut consistent = Vec::new();
+    for (j, (source, f)) in outputs.sources.iter().zip([0usize, 2]).enumerate() {
+        let points =
+            transform_points(cam_points.clone(), source.transform.clone(), fields[j].clone());
+        let (error, kept) = source_error(plan, frames, scale, source, f, points, camera.0)?;
+        errors.push(error);
+        consistent.extend(kept);
+    }
+    Ok((Tensor::cat(errors, 1), consistent))
+}
+
 fn missing(what: &str) -> Error {
     Error::invalid(
         "training step",
@@ -278,7 +299,7 @@ fn per_scale_mean(terms: Vec<Tensor<1>>) -> Tensor<1> {
 
 /// The motion regularisers (zero before the ramp starts) and each source's residual field
 /// `[B, 3, H*W]` for the warp.
-fn motion_terms(
+pub(crate) fn motion_terms(
     plan: &LossPlan,
     outputs: &StepOutputs,
     step: u64,
@@ -319,7 +340,7 @@ fn motion_terms(
 }
 
 /// The unwarped sources' errors `[B, 2, H, W]` (auto-mask rows).
-fn identity_errors(plan: &LossPlan, frames: &StepFrames) -> Option<Tensor<4>> {
+pub(crate) fn identity_errors(plan: &LossPlan, frames: &StepFrames) -> Option<Tensor<4>> {
     let AutoMasking::On { .. } = plan.auto_mask else { return None };
     let mix = PhotometricMix::SsimAndL1 { alpha: plan.photometric.ssim_weight() };
     let target = frames.color[1].clone();
@@ -402,7 +423,7 @@ fn source_error(
 
 /// The per-pixel reduction over the sources `[B, 1, H, W]`, and the pixels counted in the
 /// image mean (`None`: every pixel).
-fn reduce_sources(
+pub(crate) fn reduce_sources(
     occlusion: OcclusionHandling,
     errors: Tensor<4>,
     consistent: Vec<Tensor<4>>,

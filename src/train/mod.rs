@@ -21,6 +21,7 @@
 //! | [`warmup`] | the shared warm-up the mini rows start their pose nets and depth encoders from |
 //! | [`reference`] | reference points without training: the layout prior |
 //! | [`components`] | whether the brightness transform, the uncertainty map and the motion map act |
+//! | [`mask_truth`] | auto-masking, min reprojection and depth consistency against the true occlusion |
 //! | [`prerequisites`] | what a run starts from (the warm-up), trained before it; `run_row` |
 //! | [`curve`] | the learning curve: validation-split evaluations while a run trains |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
@@ -44,6 +45,7 @@ pub mod data;
 pub mod evaluate;
 pub mod fingerprint;
 pub mod loss;
+pub mod mask_truth;
 pub mod model;
 pub mod oracle;
 pub mod plan;

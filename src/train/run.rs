@@ -41,6 +41,7 @@ use crate::train::curve::{
 use crate::train::data::prepare_data;
 use crate::train::evaluate::{RunMetrics, depth_png, predict, run_metrics, test_set};
 use crate::train::fingerprint::cpu_fingerprint;
+use crate::train::mask_truth::{MaskTruth, mask_truth};
 use crate::train::reference::{TruthRegions, layout_prior_errors, truth_regions};
 use crate::train::run_dir::RunDir;
 use crate::train::step::StepFrames;
@@ -139,6 +140,11 @@ pub struct RunDiagnostics {
     /// ([`crate::train::components`]); absent for rows with none of them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub components: Option<ComponentActivity>,
+    /// Auto-masking, min reprojection and depth consistency against the truth
+    /// ([`crate::train::mask_truth`]); absent for rows with none of them, on real KITTI, and
+    /// in runs recorded before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub masks: Option<MaskTruth>,
 }
 
 /// The learning curve of a run being trained: the validation split and the points so far.
@@ -362,6 +368,7 @@ pub fn run_row_in(
         layout_prior: layout_prior_errors(&train, &test)?,
         regions: truth_regions(&test, &predictions)?,
         components: component_activity(&model, config, &root, &splits, &eval_device)?,
+        masks: mask_truth(&model, config, &root, &splits, &eval_device)?,
     };
     write_atomic(&run.diagnostics(), &serde_json::to_vec_pretty(&diagnostics).expect("json"))?;
     for (i, disp) in predictions.disparity.iter().take(config.depth_pngs).enumerate() {

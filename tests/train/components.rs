@@ -11,15 +11,17 @@ use monodepth_repro::train::run::{Checkpoints, RunDiagnostics, run_dir};
 use monodepth_repro::train::run_dir::RunDir;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
-fn activity(id: &str) -> Option<ComponentActivity> {
+fn diagnostics(id: &str) -> RunDiagnostics {
     let runs = tempfile::tempdir().unwrap();
     let config =
         TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
     super::finished(&config, &super::options(runs.path(), Checkpoints::Off));
     let path = RunDir::new(run_dir(runs.path(), &config)).diagnostics();
-    let diagnostics: RunDiagnostics =
-        serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
-    diagnostics.components
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+fn activity(id: &str) -> Option<ComponentActivity> {
+    diagnostics(id).components
 }
 
 fn test_targets() -> KittiDataset {
@@ -147,4 +149,83 @@ fn the_report_table_shows_each_component_and_dashes_where_a_row_has_none() {
         ),
         "{table}"
     );
+}
+
+#[test]
+fn the_masks_are_measured_against_the_truth_for_the_rows_that_have_them() {
+    let pixels = test_targets().len() as u64 * 64 * 64;
+    assert_eq!(diagnostics("R0").masks, None, "R0: no auto-mask, the plain mean");
+    let share = |s: Option<f64>| {
+        let s = s.expect("pixels of the class");
+        assert!((0.0..=1.0).contains(&s), "{s}");
+        s
+    };
+    // M3: auto-masking and min reprojection.
+    let m3 = diagnostics("M3").masks.expect("M3 has masks");
+    let auto = m3.auto_mask.expect("M3 auto-masks");
+    assert_eq!(auto.moving_pixels + auto.still_frame_pixels + auto.other_pixels, pixels);
+    assert!(auto.moving_pixels > 0 && auto.still_frame_pixels > 0, "{auto:?}");
+    share(auto.moving_removed);
+    share(auto.other_removed);
+    // A still camera renders the same static scene: the un-warped source wins (ties included).
+    assert!(share(auto.still_frame_removed) > 0.9, "{auto:?}");
+    let choice = m3.min_reprojection.expect("M3 takes the minimum");
+    assert!(choice.pixels > 0 && choice.pixels < pixels, "{choice:?}");
+    share(choice.picks_visible);
+    assert_eq!(m3.depth_consistency, None);
+    // D0: depth consistency alone; C0: the penalised minimum, so both.
+    let d0 = diagnostics("D0").masks.expect("D0 has a mask");
+    assert_eq!((d0.auto_mask, d0.min_reprojection), (None, None));
+    let dc = d0.depth_consistency.expect("D0's depth-consistency mask");
+    let counted = dc.true_positive + dc.false_positive + dc.false_negative + dc.true_negative;
+    assert!(counted > 0 && counted <= 2 * pixels, "both sources, pixels with truth: {dc:?}");
+    let c0 = diagnostics("C0").masks.expect("C0 has masks");
+    assert!(
+        c0.min_reprojection.is_some() && c0.depth_consistency.is_some() && c0.auto_mask.is_none()
+    );
+}
+
+#[test]
+fn the_report_table_of_the_masks_shows_each_measurement_and_dashes_where_a_row_has_none() {
+    use monodepth_repro::results::masks::render_masks;
+    use monodepth_repro::train::mask_truth::{AutoMaskRemoval, MaskTruth, SourceChoice};
+    let base: RunDiagnostics = serde_json::from_value(serde_json::json!({
+        "row": "M3",
+        "bounds": {"floor": 0.1, "ceiling": 100.0},
+        "saturation": {"pixels": 10, "bound_share": 0.0, "median_depth": 1.0, "median_over_floor": 10.0},
+        "layout_prior": {"abs_rel": 0.3, "sq_rel": 0.1, "rmse": 1.0, "rmse_log": 0.2, "a1": 0.5, "a2": 0.7, "a3": 0.9},
+        "regions": null
+    }))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(base.masks, None, "records from before the measurement read back without it");
+    assert_eq!(render_masks(std::slice::from_ref(&base)), "", "no row with masks");
+    let m3 = RunDiagnostics {
+        masks: Some(MaskTruth {
+            auto_mask: Some(AutoMaskRemoval {
+                moving_pixels: 4,
+                moving_removed: Some(0.25),
+                still_frame_pixels: 0,
+                still_frame_removed: None,
+                other_pixels: 10,
+                other_removed: Some(0.1),
+            }),
+            min_reprojection: Some(SourceChoice { pixels: 8, picks_visible: Some(0.75) }),
+            depth_consistency: None,
+        }),
+        ..base.clone()
+    };
+    let d1 = RunDiagnostics {
+        row: "D1".into(),
+        masks: Some(MaskTruth {
+            depth_consistency: Some(monodepth_repro::diagnostics::mask_agreement(
+                &[true, true, false, false],
+                &[true, false, true, false],
+            )),
+            ..Default::default()
+        }),
+        ..base
+    };
+    let table = render_masks(&[m3, d1]);
+    assert!(table.contains("| M3 | 25% | - | 10% | 0.75 (8) | - |"), "{table}");
+    assert!(table.contains("| D1 | - | - | - | - | 0.50 / 0.50 / 0.33 |"), "{table}");
 }

@@ -1,0 +1,309 @@
+//! The loss's masks against the renderer's truth (issue 17, item 7), measured after training
+//! on the test drives' triplets at the finest scale, in validation mode, without tie noise:
+//!
+//! - **Auto-masking** (AM rows): the share of target pixels it removes (the un-warped
+//!   source's error below the warped one), on moving-object pixels, in frames where the
+//!   camera stands still, and on the other pixels. Auto-masking exists for the first two
+//!   (objects that move with the camera, a static camera); the third is the static scene
+//!   seen from a moving camera, which it should keep.
+//! - **Min reprojection** (MR and M+D rows): on the pixels that exactly one source sees (the
+//!   other has it occluded or out of view, [`true_visibility`] from the true depth and
+//!   poses), the share where the per-pixel minimum picks the source that sees it (M+D: the
+//!   minimum after its penalty). 0.5 is a coin.
+//! - **Depth consistency** (DC and M+D rows): the sources its mask rejects against those that
+//!   do not see the point, as precision, recall and IoU over both sources.
+//!
+//! Pixels without truth ([`Visibility::Unknown`]: sky, moving objects) are left out of the
+//! last two. Not checksummed (`diagnostics.json`): a function of the final weights and the
+//! data.
+
+use std::path::Path;
+
+use burn::tensor::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+use crate::data::drive_files::read_poses;
+use crate::data::kitti_format::read_depth_png;
+use crate::data::layout::{dense_depth_path, moving_mask_path};
+use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
+use crate::data::split_files::SplitFiles;
+use crate::diagnostics::occlusion::{FrameDepth, Visibility, target_to_source, true_visibility};
+use crate::diagnostics::{FrameClass, MaskAgreement, frame_class, mask_agreement};
+use crate::error::Result;
+use crate::host::HostTensor;
+use crate::ops::masks::{auto_mask, min_reprojection};
+use crate::train::config::TrainConfig;
+use crate::train::loss::{
+    identity_errors, kitti_camera, motion_terms, reduce_sources, source_errors,
+};
+use crate::train::model::Model;
+use crate::train::plan::{AutoMasking, OcclusionHandling};
+use crate::train::step::{Oracle, StepFrames, forward};
+
+/// The masks of a row against the truth (absent: the row has no such mask).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaskTruth {
+    /// What auto-masking removes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub auto_mask: Option<AutoMaskRemoval>,
+    /// Which source the minimum picks where only one sees the point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_reprojection: Option<SourceChoice>,
+    /// The rejected sources against the hidden ones (predicted: rejected; true: hidden).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_consistency: Option<MaskAgreement>,
+}
+
+/// Share of target pixels auto-masking removes, per truth class (`None`: no such pixel).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AutoMaskRemoval {
+    /// Moving-object pixels measured.
+    pub moving_pixels: u64,
+    /// The share of them removed.
+    pub moving_removed: Option<f64>,
+    /// Pixels (not moving) of frames where the camera stands still.
+    pub still_frame_pixels: u64,
+    /// The share of them removed.
+    pub still_frame_removed: Option<f64>,
+    /// The other pixels: the static scene from a moving camera.
+    pub other_pixels: u64,
+    /// The share of them removed.
+    pub other_removed: Option<f64>,
+}
+
+/// The minimum's choice where exactly one source sees the point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SourceChoice {
+    /// Pixels that one source sees and the other has occluded or out of view.
+    pub pixels: u64,
+    /// The share of them where the minimum picks the source that sees the point.
+    pub picks_visible: Option<f64>,
+}
+
+/// Counts of removed pixels of one class.
+#[derive(Default)]
+struct Tally {
+    pixels: u64,
+    hits: u64,
+}
+
+impl Tally {
+    fn add(&mut self, hit: bool) {
+        self.pixels += 1;
+        self.hits += u64::from(hit);
+    }
+
+    fn share(&self) -> Option<f64> {
+        (self.pixels > 0).then(|| self.hits as f64 / self.pixels as f64)
+    }
+}
+
+/// The truth of one target image at the training resolution: each source's visibility and
+/// the target's moving mask and frame class; `None` when the data has no such truth (real
+/// KITTI) or its ground truth is not at twice the training resolution.
+struct ImageTruth {
+    visibility: [Vec<Visibility>; 2],
+    moving: Vec<bool>,
+    class: FrameClass,
+}
+
+/// A frame's dense depth and moving mask at `(w, h)`: the ground truth's pixel `(2u, 2v)`
+/// lies on the ray of pixel `(u, v)`; `None` when a file is missing or another size.
+fn frame_depth(
+    test: &KittiDataset,
+    folder: &str,
+    frame: u32,
+    index: usize,
+    (w, h): (usize, usize),
+) -> Result<Option<(Vec<f32>, Vec<bool>)>> {
+    let entry = &test.entries()[index];
+    let (depth_path, mask_path) = (
+        dense_depth_path(test.root(), folder, frame, entry.side),
+        moving_mask_path(test.root(), folder, frame, entry.side),
+    );
+    if !depth_path.is_file() || !mask_path.is_file() {
+        return Ok(None);
+    }
+    let dense = read_depth_png(&depth_path)?;
+    if (dense.width as usize, dense.height as usize) != (2 * w, 2 * h) {
+        return Ok(None);
+    }
+    let depth = (0..w * h).map(|p| dense.data[(2 * (p / w)) * 2 * w + 2 * (p % w)]).collect();
+    let mask = crate::data::loader::read_mask_png(&mask_path)?;
+    if mask.1 != (w as u32, h as u32) {
+        return Ok(None);
+    }
+    Ok(Some((depth, mask.0)))
+}
+
+fn image_truth(
+    test: &KittiDataset,
+    index: usize,
+    size: (usize, usize),
+) -> Result<Option<ImageTruth>> {
+    let entry = &test.entries()[index];
+    let Some(poses) = read_poses(test.root(), &entry.folder)? else { return Ok(None) };
+    let Some(exposure) = crate::data::drive_files::read_exposure(test.root(), &entry.folder)?
+    else {
+        return Ok(None);
+    };
+    let t = entry.frame as usize;
+    let positions: Vec<[f64; 3]> = poses.iter().map(|p| [p[0][3], p[1][3], p[2][3]]).collect();
+    let Some(class) = frame_class(&positions, &exposure, t) else { return Ok(None) };
+    let Some((depth, moving)) = frame_depth(test, &entry.folder, entry.frame, index, size)? else {
+        return Ok(None);
+    };
+    let k = test.intrinsics();
+    let mut visibility = Vec::new();
+    for source in [t - 1, t + 1] {
+        let Some((s_depth, s_moving)) =
+            frame_depth(test, &entry.folder, source as u32, index, size)?
+        else {
+            return Ok(None);
+        };
+        visibility.push(true_visibility(
+            FrameDepth { depth: &depth, moving: &moving },
+            FrameDepth { depth: &s_depth, moving: &s_moving },
+            size,
+            (k.fx, k.fy, k.cx, k.cy),
+            target_to_source(poses[t], poses[source]),
+        ));
+    }
+    let visibility = [visibility.remove(0), visibility.remove(0)];
+    Ok(Some(ImageTruth { visibility, moving, class }))
+}
+
+/// The values of a `[B, C, H, W]` tensor on the host.
+fn host(t: Tensor<4>) -> Vec<f32> {
+    HostTensor::from_tensor(t).data
+}
+
+/// Measures the masks of `config`'s row with `model` (in validation mode) on the test
+/// split's targets; `None` when the row has none of the three or the data no truth.
+///
+/// # Errors
+/// A test frame, depth, mask or pose file that cannot be read, or predictions the plan
+/// cannot reduce.
+pub fn mask_truth(
+    model: &Model,
+    config: &TrainConfig,
+    root: &Path,
+    splits: &SplitFiles,
+    device: &Device,
+) -> Result<Option<MaskTruth>> {
+    let plan = &config.plan;
+    let auto = matches!(plan.auto_mask, AutoMasking::On { .. });
+    let minimum = matches!(
+        plan.occlusion,
+        OcclusionHandling::MinReprojection | OcclusionHandling::Both { .. }
+    );
+    let consistency = plan.occlusion.uses_depth_consistency();
+    if !auto && !minimum && !consistency {
+        return Ok(None);
+    }
+    let (width, height) = config.resolution;
+    let size = (width as usize, height as usize);
+    let options = LoaderOptions {
+        width,
+        height,
+        frames: FrameSet::Triplet,
+        images: config.data.image_format,
+    };
+    let triplets = KittiDataset::open(root, &splits.test, options)?;
+    let (mut moving, mut still, mut other) = (Tally::default(), Tally::default(), Tally::default());
+    let mut choice = Tally::default();
+    let mut agreement: Option<MaskAgreement> = None;
+    let indices: Vec<usize> = (0..triplets.len()).collect();
+    for chunk in indices.chunks(config.eval_batch_size.max(1)) {
+        let mut truths = Vec::new();
+        for &index in chunk {
+            match image_truth(&triplets, index, size)? {
+                Some(truth) => truths.push(truth),
+                None => return Ok(None),
+            }
+        }
+        let batch = triplets.batch(chunk, config.seed, 0, AugmentMode::Off, device)?;
+        let frames = StepFrames { color: batch.color, color_aug: batch.color_aug };
+        let out = forward(model, plan, &frames, config.steps, &Oracle::default())?;
+        let (k, inv_k) = kitti_camera(chunk.len(), size.0, size.1, device);
+        let (_, fields) = motion_terms(plan, &out, config.steps, device)?;
+        let (errors, consistent) = source_errors(plan, &out, &frames, (&k, &inv_k), &fields, 0)?;
+        let pixels = size.0 * size.1;
+        let kept = match identity_errors(plan, &frames) {
+            Some(identity) if auto => {
+                let (reduced, _) =
+                    reduce_sources(plan.occlusion, errors.clone(), consistent.clone());
+                let doubled = Tensor::cat(vec![reduced.clone(), reduced], 1);
+                let noise = identity.zeros_like();
+                Some(host(auto_mask(doubled, identity, noise).1))
+            }
+            _ => None,
+        };
+        let picked = minimum.then(|| {
+            let penalised = match (plan.occlusion, consistent.is_empty()) {
+                (OcclusionHandling::Both { penalty }, false) => {
+                    let mask = Tensor::cat(consistent.clone(), 1);
+                    errors.clone() + mask.neg().add_scalar(1.0).mul_scalar(penalty)
+                }
+                _ => errors.clone(),
+            };
+            host(min_reprojection(penalised).1)
+        });
+        let rejected = (consistency && !consistent.is_empty())
+            .then(|| consistent.iter().map(|m| host(m.clone())).collect::<Vec<_>>());
+        for (b, truth) in truths.iter().enumerate() {
+            let at = |p: usize| b * pixels + p;
+            if let Some(kept) = &kept {
+                for p in 0..pixels {
+                    let removed = kept[at(p)] < 0.5;
+                    match (truth.moving[p], truth.class.camera_still) {
+                        (true, _) => moving.add(removed),
+                        (false, true) => still.add(removed),
+                        (false, false) => other.add(removed),
+                    }
+                }
+            }
+            if let Some(picked) = &picked {
+                for p in 0..pixels {
+                    let [a, c] = [truth.visibility[0][p], truth.visibility[1][p]];
+                    let seen = match (a, c) {
+                        (Visibility::Visible, x) if x.hidden() => 0.0,
+                        (x, Visibility::Visible) if x.hidden() => 1.0,
+                        _ => continue,
+                    };
+                    choice.add(picked[at(p)] == seen);
+                }
+            }
+            if let Some(rejected) = &rejected {
+                for (j, mask) in rejected.iter().enumerate() {
+                    let (mut predicted, mut hidden) = (Vec::new(), Vec::new());
+                    for p in 0..pixels {
+                        let v = truth.visibility[j][p];
+                        if v != Visibility::Unknown {
+                            predicted.push(mask[at(p)] < 0.5);
+                            hidden.push(v.hidden());
+                        }
+                    }
+                    let counts = mask_agreement(&predicted, &hidden);
+                    agreement = Some(agreement.map_or(counts, |a| a.combine(counts)));
+                }
+            }
+        }
+    }
+    Ok(Some(MaskTruth {
+        auto_mask: auto.then(|| AutoMaskRemoval {
+            moving_pixels: moving.pixels,
+            moving_removed: moving.share(),
+            still_frame_pixels: still.pixels,
+            still_frame_removed: still.share(),
+            other_pixels: other.pixels,
+            other_removed: other.share(),
+        }),
+        min_reprojection: minimum
+            .then(|| SourceChoice { pixels: choice.pixels, picks_visible: choice.share() }),
+        depth_consistency: agreement,
+    }))
+}
