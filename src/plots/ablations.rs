@@ -29,13 +29,14 @@ pub fn figure(differences: &[Difference], title: &str) -> Result<Option<Vec<u8>>
     let n = differences.len() as i32;
     let labels: Vec<String> = differences.iter().map(|(l, _, _)| l.clone()).collect();
     let y_of = |i: usize| SegmentValue::CenterOf(n - 1 - i as i32);
-    let height = 130 + 18 * differences.len() as u32;
+    // Three rows above the data for the legend's two entries.
+    let height = 130 + 18 * (differences.len() as u32 + 3);
     let bytes = png("the ablation figure", (1000, height), |root| {
         root.fill(&WHITE)?;
         let x_desc = "change of abs_rel when the method is switched on (negative: it helps)";
-        let mut chart = row_chart(root, title, (extent, x_desc), &labels, 330)?;
+        let mut chart = row_chart(root, title, (extent, x_desc), &labels, (330, 3))?;
         chart.draw_series(std::iter::once(PathElement::new(
-            vec![(0.0, SegmentValue::Exact(0)), (0.0, SegmentValue::Last)],
+            vec![(0.0, SegmentValue::Exact(0)), (0.0, SegmentValue::Exact(n))],
             BLACK.stroke_width(1),
         )))?;
         chart
@@ -53,7 +54,7 @@ pub fn figure(differences: &[Difference], title: &str) -> Result<Option<Vec<u8>>
             }))?
             .label("ours (one seed per row: no interval)")
             .legend(|(x, y)| Circle::new((x, y), 4, OURS.filled()));
-        legend(&mut chart, SeriesLabelPosition::LowerRight)
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     })?;
     Ok(Some(bytes))
 }

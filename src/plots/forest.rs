@@ -53,21 +53,22 @@ pub fn figure(rows: &[ForestRow], margin: f64, title: &str) -> Result<Option<Vec
         })
         .collect();
     let y_of = |i: usize| SegmentValue::CenterOf(n - 1 - i as i32);
-    let height = 150 + 22 * rows.len() as u32;
+    // Four rows above the data for the legend's four entries.
+    let height = 150 + 22 * (rows.len() as u32 + 4);
     let bytes = png("the forest plot", (1100, height), |root| {
         root.fill(&WHITE)?;
         let x_desc = "paired change of abs_rel when the method is switched on (negative: it helps)";
-        let mut chart = row_chart(root, title, (extent, x_desc), &labels, 430)?;
+        let mut chart = row_chart(root, title, (extent, x_desc), &labels, (430, 4))?;
         let grey = RGBColor(225, 225, 225);
         chart
             .draw_series(std::iter::once(Rectangle::new(
-                [(-margin, SegmentValue::Exact(0)), (margin, SegmentValue::Last)],
+                [(-margin, SegmentValue::Exact(0)), (margin, SegmentValue::Exact(n))],
                 grey.filled(),
             )))?
             .label(format!("equivalence margin ±{margin}"))
             .legend(move |(x, y)| Rectangle::new([(x - 6, y - 5), (x + 6, y + 5)], grey.filled()));
         chart.draw_series(std::iter::once(PathElement::new(
-            vec![(0.0, SegmentValue::Exact(0)), (0.0, SegmentValue::Last)],
+            vec![(0.0, SegmentValue::Exact(0)), (0.0, SegmentValue::Exact(n))],
             BLACK.stroke_width(1),
         )))?;
         chart
@@ -95,7 +96,7 @@ pub fn figure(rows: &[ForestRow], margin: f64, title: &str) -> Result<Option<Vec
             )?
             .label("paper (Tables 2 and 3)")
             .legend(|(x, y)| Cross::new((x, y), 5, PAPER.stroke_width(2)));
-        legend(&mut chart, SeriesLabelPosition::LowerRight)
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     })?;
     Ok(Some(bytes))
 }

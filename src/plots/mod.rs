@@ -91,29 +91,33 @@ pub(crate) type DrawError<'b> =
     DrawingAreaErrorKind<<BitMapBackend<'b> as DrawingBackend>::ErrorType>;
 
 /// The ablation and forest figures' chart: `labels` top to bottom in a label area of
-/// `label_width` pixels, x from `-extent` to `extent` described by `x_desc`, no grid.
+/// `label_width` pixels (row `i` at `SegmentValue::CenterOf(n - 1 - i)`), then `legend_rows`
+/// empty rows above them that hold the legend ([`legend`] at the upper right) clear of the
+/// data; x from `-extent` to `extent` described by `x_desc`, no grid.
 pub(crate) fn row_chart<'a, 'b>(
     root: &'a DrawingArea<BitMapBackend<'b>, Shift>,
     title: &str,
     (extent, x_desc): (f64, &str),
     labels: &[String],
-    label_width: u32,
+    (label_width, legend_rows): (u32, i32),
 ) -> std::result::Result<RowChart<'a, 'b>, DrawError<'b>> {
     let n = labels.len() as i32;
+    // A segmented integer range is inclusive: 0..=n - 1 + legend_rows.
     let mut chart = ChartBuilder::on(root)
         .caption(title, (FONT, 18))
         .margin(12)
         .x_label_area_size(48)
         .y_label_area_size(label_width)
-        .build_cartesian_2d(-extent..extent, (0..n).into_segmented())?;
+        .build_cartesian_2d(-extent..extent, (0..n - 1 + legend_rows).into_segmented())?;
     chart
         .configure_mesh()
         .disable_y_mesh()
-        .y_labels(labels.len())
+        .y_labels((n + legend_rows) as usize)
         .y_label_formatter(&|v| match v {
-            SegmentValue::CenterOf(y) | SegmentValue::Exact(y) => {
+            SegmentValue::CenterOf(y) | SegmentValue::Exact(y) if *y < n => {
                 labels.get((n - 1 - y) as usize).cloned().unwrap_or_default()
             }
+            SegmentValue::CenterOf(_) | SegmentValue::Exact(_) => String::new(),
             SegmentValue::Last => String::new(),
         })
         .light_line_style(TRANSPARENT)

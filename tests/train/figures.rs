@@ -34,7 +34,7 @@ fn an_ablation_figure_is_the_same_bytes_for_the_same_differences() {
         vec![("x: A → B".to_string(), -0.01, Some(0.02)), ("y: B → C".to_string(), 0.003, None)];
     let first = ablations::figure(&differences, "t").unwrap().unwrap();
     assert_eq!(first, ablations::figure(&differences, "t").unwrap().unwrap());
-    assert_eq!(dimensions(&first), (1000, 130 + 2 * 18));
+    assert_eq!(dimensions(&first), (1000, 130 + (2 + 3) * 18), "two rows and three for the legend");
     let unrun = vec![("y: B → C".to_string(), 0.003, None)];
     assert!(ablations::figure(&unrun, "t").unwrap().is_none(), "nothing of ours: no figure");
 }
@@ -56,7 +56,11 @@ fn a_forest_plot_needs_an_interval_and_is_the_same_bytes_for_the_same_outcomes()
     ];
     let first = forest::figure(&rows, 0.005, "t").unwrap().expect("one interval: a figure");
     assert_eq!(first, forest::figure(&rows, 0.005, "t").unwrap().unwrap());
-    assert_eq!(dimensions(&first), (1100, 150 + 3 * 22));
+    assert_eq!(
+        dimensions(&first),
+        (1100, 150 + (3 + 4) * 22),
+        "three rows and four for the legend"
+    );
     let mut wider = rows.clone();
     wider[0].interval = Some((-0.03, 0.001));
     assert_ne!(first, forest::figure(&wider, 0.005, "t").unwrap().unwrap());
