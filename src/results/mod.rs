@@ -12,6 +12,7 @@
 //! | [`masks`] | auto-masking, min reprojection and depth consistency against the true occlusion |
 //! | [`preregistration`] | the pre-registered comparisons over several seeds, decided by the protocol |
 //! | [`truth`] | depth against the representation's bounds; learning curves |
+//! | [`verdicts`] | the verdict per claim of the paper, with the truth diagnostic beside it |
 
 pub mod comparisons;
 pub mod components;
@@ -20,3 +21,4 @@ pub mod preregistration;
 pub mod records;
 pub mod report;
 pub mod truth;
+pub mod verdicts;

@@ -155,16 +155,22 @@ pub fn collect_warmups(results: &Path, profile: &str) -> Result<Vec<WarmupResult
 }
 
 /// The markdown section (between [`begin_marker`] and [`end_marker`]).
-/// `truth` is the markdown of [`crate::results::truth`] (saturation, learning curves),
-/// placed after the warm-ups; empty for none.
+/// `verdicts` is the verdict table ([`crate::results::verdicts`]), placed first; `truth` is
+/// the markdown of [`crate::results::truth`] (saturation, learning curves), placed after the
+/// warm-ups; empty for none.
 pub fn render(
     results: &[RowResult],
     warmups: &[WarmupResult],
+    verdicts: &str,
     truth: &str,
     group: &str,
     figures: &[Figure],
 ) -> String {
     let mut out = format!("{}\n\n", begin_marker(group));
+    if !verdicts.is_empty() {
+        out.push_str(verdicts.trim_end());
+        out.push_str("\n\n");
+    }
     let finished = results.iter().filter(|r| r.run.is_some()).count();
     let stale = match results.iter().filter(|r| r.stale).count() {
         0 => String::new(),
@@ -474,7 +480,14 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
     .filter(|part| !part.is_empty())
     .collect::<Vec<_>>()
     .join("\n");
-    let section = render(&results, &warmups, truth.trim(), &group, &figures);
+    let verdicts = if registered {
+        let per_seed =
+            crate::results::verdicts::collect_registered_diagnostics(&registration, &args.results)?;
+        crate::results::verdicts::render(&registration, &outcomes, &per_seed)
+    } else {
+        String::new()
+    };
+    let section = render(&results, &warmups, &verdicts, truth.trim(), &group, &figures);
     write_atomic(&args.out, splice(&text, &group, &section).as_bytes())?;
     Ok(ReportOutcome { out: args.out.clone(), records, figures })
 }

@@ -122,7 +122,7 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
         .map(|r| if r.row.id == "M0" { r.clone() } else { RowResult { run: None, ..r.clone() } })
         .collect();
     assert_eq!(render(&only_m0), "", "no pair with both rows run: no table");
-    let section = monodepth_repro::results::report::render(&results, &[], "", "mini", &[]);
+    let section = monodepth_repro::results::report::render(&results, &[], "", "", "mini", &[]);
     assert!(section.contains("| | | O, constant depth | 0.500 |"), "{section}");
     assert!(section.contains("| | | O | 0.400 |"), "{section}");
 }

@@ -19,6 +19,7 @@ mod reference;
 mod report;
 mod run_dir;
 mod smoke;
+mod verdicts;
 mod warmup;
 
 use std::path::{Path, PathBuf};
