@@ -118,18 +118,21 @@ fn pair_of(pair: &RegisteredPair) -> Option<&'static Comparison> {
 }
 
 /// One registered comparison's paired differences over the seeds whose records hold both
-/// rows (seeds in registered order).
+/// rows computed on the same kind of CPU (seeds in registered order), and the seeds whose two
+/// rows were computed on different kinds ([`crate::train::run::RunChecksums::cpu`]): left out, because burn's
+/// flex kernels change the bits with the CPU's features (REPRODUCING.md, "Results"), so such a
+/// difference mixes the switched method with the machine.
 pub fn paired_comparison(
     pair: &RegisteredPair,
     per_seed: &[(u64, Vec<RowResult>)],
-) -> PairedComparison {
+) -> (PairedComparison, Vec<u64>) {
     let comparison = pair_of(pair).expect("a registered pair is an ablation");
-    let abs_rel = |results: &[RowResult], id: &str| {
+    let finished = |results: &[RowResult], id: &str| {
         results
             .iter()
             .find(|r| r.row.id == id)
             .and_then(|r| r.run.as_ref())
-            .map(|(m, _, _)| m.metrics.abs_rel as f64)
+            .map(|(m, c, _)| (m.metrics.abs_rel as f64, c.cpu.clone()))
     };
     let paper = |results: &[RowResult], id: &str| {
         results.iter().find(|r| r.row.id == id).map(|r| r.row.paper.abs_rel)
@@ -139,17 +142,25 @@ pub fn paired_comparison(
         (Some(w), Some(b)) => w - b,
         _ => f64::NAN,
     };
-    let differences = per_seed
-        .iter()
-        .filter_map(|(_, results)| {
-            Some(abs_rel(results, &pair.with)? - abs_rel(results, &pair.base)?)
-        })
-        .collect();
-    PairedComparison::new(
+    let mut differences = Vec::new();
+    let mut mixed_cpu = Vec::new();
+    for (seed, results) in per_seed {
+        if let (Some((with, with_cpu)), Some((base, base_cpu))) =
+            (finished(results, &pair.with), finished(results, &pair.base))
+        {
+            if with_cpu == base_cpu {
+                differences.push(with - base);
+            } else {
+                mixed_cpu.push(*seed);
+            }
+        }
+    }
+    let paired = PairedComparison::new(
         format!("{}: {} -> {}", comparison.change, pair.base, pair.with),
         paper_difference,
         differences,
-    )
+    );
+    (paired, mixed_cpu)
 }
 
 /// A registered comparison and, once some seed has both rows, its decision.
@@ -159,6 +170,9 @@ pub struct RegisteredOutcome {
     pub comparison: PairedComparison,
     /// `None` while no seed has both rows recorded.
     pub decision: Option<Decision>,
+    /// The seeds whose two rows are recorded from different kinds of CPU, left out of the
+    /// differences ([`paired_comparison`]).
+    pub mixed_cpu: Vec<u64>,
 }
 
 /// The decisions of the registered family from the records in `results_dir`. The family
@@ -176,16 +190,17 @@ pub fn decide_registered(
         .iter()
         .map(|&seed| Ok((seed, collect(results_dir, &registration.group(seed))?)))
         .collect::<Result<_>>()?;
-    let comparisons: Vec<PairedComparison> =
-        registration.comparisons.iter().map(|pair| paired_comparison(pair, &per_seed)).collect();
+    let (comparisons, mixed): (Vec<PairedComparison>, Vec<Vec<u64>>) =
+        registration.comparisons.iter().map(|pair| paired_comparison(pair, &per_seed)).unzip();
     let run: Vec<PairedComparison> =
         comparisons.iter().filter(|c| !c.differences.is_empty()).cloned().collect();
     let mut decisions = decide(&run, &registration.params())?.into_iter();
     Ok(comparisons
         .into_iter()
-        .map(|comparison| {
+        .zip(mixed)
+        .map(|(comparison, mixed_cpu)| {
             let decision = if comparison.differences.is_empty() { None } else { decisions.next() };
-            RegisteredOutcome { comparison, decision }
+            RegisteredOutcome { comparison, decision, mixed_cpu }
         })
         .collect())
 }
@@ -202,9 +217,12 @@ pub fn render(registration: &Preregistration, outcomes: &[RegisteredOutcome]) ->
     for o in outcomes {
         let c = &o.comparison;
         match &o.decision {
-            None => {
-                out.push_str(&format!("| {} | {:+.3} | 0 | | | | not run | |\n", c.name, c.paper))
-            }
+            None => out.push_str(&format!(
+                "| {} | {:+.3} | 0 | | | | {} | |\n",
+                c.name,
+                c.paper,
+                not_decided(o)
+            )),
             Some(d) => {
                 let (interval, mde) = match &d.test {
                     Some(t) => (
@@ -224,6 +242,27 @@ pub fn render(registration: &Preregistration, outcomes: &[RegisteredOutcome]) ->
                 ));
             }
         }
+    }
+    out.push_str(&mixed_cpu_note(outcomes));
+    out
+}
+
+/// The verdict cell of an outcome without a decision: `not run`, or `not paired` when some
+/// seed ran both rows on different kinds of CPU.
+pub fn not_decided(outcome: &RegisteredOutcome) -> &'static str {
+    if outcome.mixed_cpu.is_empty() { "not run" } else { "not paired" }
+}
+
+/// The lines under a table of `outcomes` that name the seeds left out of a comparison because
+/// its two rows were computed on different kinds of CPU; empty when none was.
+pub fn mixed_cpu_note(outcomes: &[RegisteredOutcome]) -> String {
+    let mut out = String::new();
+    for o in outcomes.iter().filter(|o| !o.mixed_cpu.is_empty()) {
+        out.push_str(&format!(
+            "\nLeft out of `{}`: seeds {:?}, whose two rows were computed on different kinds of \
+             CPU (the records' `cpu`); rerun both rows of such a seed on one kind.\n",
+            o.comparison.name, o.mixed_cpu
+        ));
     }
     out
 }

@@ -11,7 +11,9 @@ use std::path::Path;
 use crate::diagnostics::RegionErrors;
 use crate::error::Result;
 use crate::results::comparisons::COMPARISONS;
-use crate::results::preregistration::{Preregistration, RegisteredOutcome};
+use crate::results::preregistration::{
+    Preregistration, RegisteredOutcome, mixed_cpu_note, not_decided,
+};
 use crate::results::report::collect;
 use crate::results::truth::collect_diagnostics;
 use crate::train::run::RunDiagnostics;
@@ -289,7 +291,7 @@ pub fn render(
             let probe = measure(claim.probe(), base, with, per_seed)
                 .map_or_else(|| "-".to_string(), |p| p.cell());
             let (ours, interval, verdict) = match &o.decision {
-                None => (String::new(), String::new(), "not run".to_string()),
+                None => (String::new(), String::new(), not_decided(o).to_string()),
                 Some(d) => (
                     format!("{:+.4}", d.summary.mean),
                     d.test.as_ref().map_or_else(String::new, |t| {
@@ -307,5 +309,6 @@ pub fn render(
             ));
         }
     }
+    out.push_str(&mixed_cpu_note(outcomes));
     out
 }

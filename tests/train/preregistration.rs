@@ -88,4 +88,31 @@ fn the_registered_comparisons_are_decided_from_every_seeds_records() {
     assert!(table.contains("| auto-mask: R1 -> R2 | -0.002 | 0 | | | | not run | |"), "{table}");
     let verdict = format!("{:?}", decision.verdict());
     assert!(table.contains(&verdict), "{table}");
+    assert!(!table.contains("Left out"), "{table}");
+
+    // A seed whose two rows were computed on different kinds of CPU is left out and named.
+    let set_cpu = |group: &str, cpu: &str| {
+        let path = results.path().join(group).join("R1").join("checksums.json");
+        let mut json: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        json["cpu"] = serde_json::Value::String(cpu.to_string());
+        std::fs::write(&path, serde_json::to_vec_pretty(&json).unwrap()).unwrap();
+    };
+    set_cpu(&p.group(2022), "x86_64: another kind");
+    let outcomes = decide_registered(&p, results.path()).unwrap();
+    assert_eq!(outcomes[0].mixed_cpu, vec![2022]);
+    assert_eq!(outcomes[0].comparison.differences, first.comparison.differences[..1].to_vec());
+    assert_eq!(outcomes[0].decision.as_ref().unwrap().summary.n, 1);
+    assert!(outcomes[1].mixed_cpu.is_empty(), "R2 never ran");
+    let table = render(&p, &outcomes);
+    assert!(table.contains("Left out of `min reprojection: R0 -> R1`: seeds [2022]"), "{table}");
+    set_cpu(&p.group(2021), "x86_64: another kind");
+    let outcomes = decide_registered(&p, results.path()).unwrap();
+    assert_eq!(outcomes[0].mixed_cpu, vec![2021, 2022]);
+    assert!(outcomes[0].decision.is_none());
+    let table = render(&p, &outcomes);
+    assert!(
+        table.contains("| min reprojection: R0 -> R1 | -0.002 | 0 | | | | not paired | |"),
+        "{table}"
+    );
 }

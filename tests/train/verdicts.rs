@@ -111,8 +111,16 @@ fn the_table_groups_the_registered_comparisons_by_claim_in_the_papers_order() {
     let decided =
         decide(&[auto_mask.clone(), representation.clone()], &Params::with_margin(0.005)).unwrap();
     let outcomes = vec![
-        RegisteredOutcome { comparison: auto_mask, decision: Some(decided[0].clone()) },
-        RegisteredOutcome { comparison: representation, decision: Some(decided[1].clone()) },
+        RegisteredOutcome {
+            comparison: auto_mask,
+            decision: Some(decided[0].clone()),
+            mixed_cpu: vec![],
+        },
+        RegisteredOutcome {
+            comparison: representation,
+            decision: Some(decided[1].clone()),
+            mixed_cpu: vec![],
+        },
         RegisteredOutcome {
             comparison: PairedComparison::new(
                 "deformable convolutions: ResNet-18 -> DeResNet-18",
@@ -120,6 +128,7 @@ fn the_table_groups_the_registered_comparisons_by_claim_in_the_papers_order() {
                 vec![],
             ),
             decision: None,
+            mixed_cpu: vec![],
         },
     ];
     let per_seed = vec![
