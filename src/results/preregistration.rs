@@ -119,9 +119,9 @@ fn pair_of(pair: &RegisteredPair) -> Option<&'static Comparison> {
 
 /// One registered comparison's paired differences over the seeds whose records hold both
 /// rows computed on the same kind of CPU (seeds in registered order), and the seeds whose two
-/// rows were computed on different kinds ([`crate::train::run::RunChecksums::cpu`]): left out, because burn's
-/// flex kernels change the bits with the CPU's features (REPRODUCING.md, "Results"), so such a
-/// difference mixes the switched method with the machine.
+/// rows were computed on different kinds ([`crate::train::run::RunChecksums::cpu`]): left
+/// out, because burn's flex kernels change the bits with the CPU's features (REPRODUCING.md,
+/// "Results"), so such a difference mixes the switched method with the machine.
 pub fn paired_comparison(
     pair: &RegisteredPair,
     per_seed: &[(u64, Vec<RowResult>)],
