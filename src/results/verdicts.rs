@@ -11,9 +11,7 @@ use std::path::Path;
 use crate::diagnostics::RegionErrors;
 use crate::error::Result;
 use crate::results::comparisons::COMPARISONS;
-use crate::results::preregistration::{
-    Preregistration, RegisteredOutcome, mixed_cpu_note, not_decided,
-};
+use crate::results::preregistration::{Preregistration, RegisteredOutcome, not_decided};
 use crate::results::report::collect;
 use crate::results::truth::collect_diagnostics;
 use crate::train::run::RunDiagnostics;
@@ -309,6 +307,5 @@ pub fn render(
             ));
         }
     }
-    out.push_str(&mixed_cpu_note(outcomes));
     out
 }
