@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use monodepth_repro::experiment::{Table, load_table, parse_table};
+use monodepth_repro::experiment::{Table, TableRow, load_table, parse_table};
 
 fn tables() -> (Table, Table) {
     let dir = crate::common::repo_root().join("fixtures/experiments");
@@ -31,6 +31,24 @@ fn the_tables_hold_all_43_rows_in_paper_order() {
     }
     // Table 3's ResNet-18 row is M3 itself: the paper prints the same numbers.
     assert_eq!(table3.rows[0].paper, m3.paper);
+    // Rows that repeat an earlier row's settings are that row's run; the paper prints the same
+    // numbers for each such pair.
+    let shared: Vec<(&str, &str)> = table2
+        .rows
+        .iter()
+        .chain(&table3.rows)
+        .filter(|row| row.run_id() != row.id)
+        .map(|row| (row.id.as_str(), row.run_id()))
+        .collect();
+    assert_eq!(shared, [("M0", "L1"), ("M1", "L2"), ("ResNet-18", "M3")]);
+    let all: Vec<&TableRow> = table2.rows.iter().chain(&table3.rows).collect();
+    let find = |id: &str| *all.iter().find(|row| row.id == id).unwrap();
+    for (row, run) in shared {
+        let (row, run) = (find(row), find(run));
+        assert_eq!(row.settings, run.settings);
+        assert_eq!(row.paper, run.paper, "{}", row.id);
+        assert_eq!(run.same_run_as, None);
+    }
 }
 
 #[test]

@@ -110,6 +110,12 @@ pub struct TableRow {
     pub paper: PaperMetrics,
     /// Table 3 only: the base row.
     pub base: Option<String>,
+    /// The first row in paper order (Table 2, then Table 3) with the same settings, when this
+    /// row is not that first row: M0 and M1 repeat L1 and L2, Table 3's ResNet-18 repeats M3,
+    /// and the paper prints the same numbers for each pair. Such a row is that row's run,
+    /// trained and recorded once under that row's id ([`TableRow::run_id`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub same_run_as: Option<String>,
     /// Table 3 only: the paper's epochs column, as printed.
     pub paper_epochs: Option<String>,
     /// Table 3 only: the paper's FPS.
@@ -197,10 +203,12 @@ pub fn parse_table(text: &str, path: &Path, table2: Option<&Table>) -> Result<Ta
                 table2.and_then(|t| t.rows.iter().find(|b| b.id == r.base)).ok_or_else(|| {
                     Error::invalid(&label, format!("field `base`: no row `{}` in Table 2", r.base))
                 })?;
+            let settings = ExperimentRow { depth_encoder: r.depth_encoder, ..base.settings };
             TableRow {
                 id: r.id,
-                settings: ExperimentRow { depth_encoder: r.depth_encoder, ..base.settings },
+                settings,
                 paper: r.paper,
+                same_run_as: first_with(settings, table2, &rows),
                 base: Some(r.base),
                 paper_epochs: Some(r.paper_epochs),
                 paper_fps: Some(r.paper_fps),
@@ -223,6 +231,7 @@ pub fn parse_table(text: &str, path: &Path, table2: Option<&Table>) -> Result<Ta
                 settings,
                 paper: r.paper,
                 base: None,
+                same_run_as: first_with(settings, None, &rows),
                 paper_epochs: None,
                 paper_fps: None,
                 note: r.note,
@@ -235,6 +244,24 @@ pub fn parse_table(text: &str, path: &Path, table2: Option<&Table>) -> Result<Ta
         rows.push(row);
     }
     Ok(Table { table: raw.table, title: raw.title, rows })
+}
+
+/// The id of the first row of `table2` and then `earlier` whose settings are `settings`.
+fn first_with(
+    settings: ExperimentRow,
+    table2: Option<&Table>,
+    earlier: &[TableRow],
+) -> Option<String> {
+    let table2 = table2.map(|t| t.rows.as_slice()).unwrap_or_default();
+    table2.iter().chain(earlier).find(|row| row.settings == settings).map(|row| row.id.clone())
+}
+
+impl TableRow {
+    /// The id under which this row's run is trained and recorded: the row whose settings it
+    /// shares ([`TableRow::same_run_as`]), or its own.
+    pub fn run_id(&self) -> &str {
+        self.same_run_as.as_deref().unwrap_or(&self.id)
+    }
 }
 
 impl ExperimentRow {

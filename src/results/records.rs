@@ -30,6 +30,19 @@ pub enum RecordChange {
     Same(PathBuf),
     /// The run folder holds a run of another configuration: not recorded.
     Stale(PathBuf),
+    /// The run folder is named after a row that repeats another row's settings and is now
+    /// that row's run ([`crate::experiment::TableRow::same_run_as`]): (folder, row, run row).
+    /// Not recorded.
+    SharedRun(PathBuf, String, String),
+}
+
+/// The row of the run folder `dir` (its name) and the row whose run it now is, when the two
+/// differ: a folder left by a version that trained such rows under their own id.
+fn shared_run(dir: &Path) -> Option<(String, String)> {
+    let name = dir.file_name()?.to_str()?.to_string();
+    let row = crate::train::rows::find_rows(std::slice::from_ref(&name)).ok()?.remove(0);
+    let run = row.run_id().to_string();
+    (run != row.id).then_some((row.id, run))
 }
 
 fn weights_of(dir: &Path) -> Option<String> {
@@ -116,7 +129,9 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
             continue;
         }
         let record = parent.join(dir.file_name().expect("a folder"));
-        if warmup || run_is_current(&dir)? {
+        if let Some((row, run)) = shared_run(&dir).filter(|_| !warmup) {
+            changes.push(RecordChange::SharedRun(dir, row, run));
+        } else if warmup || run_is_current(&dir)? {
             changes.push(sync(&dir, &record)?);
         } else {
             changes.push(RecordChange::Stale(dir));
@@ -145,6 +160,11 @@ impl std::fmt::Display for RecordChange {
                 f,
                 "not recorded: {} holds a run of an older configuration (retrain it with --force)",
                 run.display()
+            ),
+            RecordChange::SharedRun(dir, row, run) => write!(
+                f,
+                "not recorded: {} is a run of {row} under its own name; {row} repeats {run}'s settings and is now {run}'s run, recorded as {run} (the folder can be removed)",
+                dir.display()
             ),
         }
     }

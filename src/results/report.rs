@@ -91,7 +91,8 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
 }
 
 /// Reads every row's record in `results/<group>/` (a profile name, or
-/// `<profile>-<N>steps`; the same layout as `runs/`).
+/// `<profile>-<N>steps`; the same layout as `runs/`): the record of its run's row
+/// ([`TableRow::run_id`]; Table 3's ResNet-18 is M3's record).
 ///
 /// # Errors
 /// A finished run whose files do not parse.
@@ -99,7 +100,7 @@ pub fn collect(results: &Path, group: &str) -> Result<Vec<RowResult>> {
     all_rows()
         .into_iter()
         .map(|row| {
-            let dir = RunDir::new(results.join(group).join(&row.id));
+            let dir = RunDir::new(results.join(group).join(row.run_id()));
             let (mut run, mut diverged) = (None, None);
             match dir.state()? {
                 RunState::Stale => {
@@ -306,7 +307,7 @@ fn loss_curves(
         .iter()
         .filter(|r| (table == 3) == r.row.base.is_some())
         .map(|r| {
-            let path = RunDir::new(results_dir.join(group).join(&r.row.id)).loss();
+            let path = RunDir::new(results_dir.join(group).join(r.row.run_id())).loss();
             let curve = if r.run.is_some() && path.is_file() {
                 crate::results::records::loss_totals(&path)?
             } else {

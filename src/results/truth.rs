@@ -14,7 +14,8 @@ use crate::train::evaluate::RunMetrics;
 use crate::train::run::RunDiagnostics;
 use crate::train::run_dir::RunDir;
 
-/// The diagnostics of every finished row that has them, in table order.
+/// The diagnostics of every finished row that has them, in table order, each under its table
+/// row's id (M1's are those of L2's record, [`crate::experiment::TableRow::run_id`]).
 ///
 /// # Errors
 /// A `diagnostics.json` that cannot be read or parsed (named).
@@ -25,12 +26,13 @@ pub fn collect_diagnostics(
 ) -> Result<Vec<RunDiagnostics>> {
     let mut out = Vec::new();
     for r in results.iter().filter(|r| r.run.is_some()) {
-        let path = RunDir::new(results_dir.join(group).join(&r.row.id)).diagnostics();
+        let path = RunDir::new(results_dir.join(group).join(r.row.run_id())).diagnostics();
         if path.is_file() {
             let bytes = crate::data::io::read(&path)?;
-            out.push(
-                serde_json::from_slice(&bytes).map_err(|e| Error::parse(&path, e.to_string()))?,
-            );
+            let mut diagnostics: RunDiagnostics =
+                serde_json::from_slice(&bytes).map_err(|e| Error::parse(&path, e.to_string()))?;
+            diagnostics.row = r.row.id.clone();
+            out.push(diagnostics);
         }
     }
     Ok(out)
@@ -48,7 +50,7 @@ pub fn collect_curves(
 ) -> Result<Vec<(String, Vec<CurvePoint>)>> {
     let mut out = Vec::new();
     for r in results {
-        let path = RunDir::new(results_dir.join(group).join(&r.row.id)).curve();
+        let path = RunDir::new(results_dir.join(group).join(r.row.run_id())).curve();
         if path.is_file() {
             let text = crate::data::io::read_text(&path)?;
             out.push((r.row.id.clone(), parse_curve_csv(&path, &text)?));

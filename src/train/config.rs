@@ -217,7 +217,7 @@ pub enum PoseInit {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(into = "ConfigFile", try_from = "ConfigFile")]
 pub struct TrainConfig {
-    /// The paper's row id.
+    /// The paper's row id of the run ([`TableRow::run_id`]: M3 for Table 3's ResNet-18).
     pub row: String,
     /// The profile.
     pub profile: TrainProfile,
@@ -300,7 +300,9 @@ pub fn signal_suffix(signal: TrainingSignal) -> String {
 }
 
 impl TrainConfig {
-    /// Resolves `row` under `profile` with run seed `seed`.
+    /// Resolves `row` under `profile` with run seed `seed`. A row that repeats an earlier
+    /// row's settings ([`TableRow::same_run_as`]: M0 and M1 are L1 and L2, Table 3's ResNet-18
+    /// is M3) resolves to that row's configuration, id included: one run serves both rows.
     ///
     /// # Errors
     /// If the row's settings are impossible ([`crate::experiment::ExperimentRow::validate`]).
@@ -346,7 +348,7 @@ impl TrainConfig {
             _ => None,
         };
         Ok(TrainConfig {
-            row: row.id.clone(),
+            row: row.run_id().to_string(),
             profile,
             seed,
             data,

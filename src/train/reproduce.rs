@@ -188,6 +188,15 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
         let config = choices.apply(TrainConfig::resolve(row, args.profile, args.seed)?)?;
         let dir = run_dir(&args.runs, &config);
         let run = RunDir::new(&dir);
+        if let Some(base) = &row.same_run_as {
+            eprintln!(
+                "[{}/{}] {}: the settings of {base} (the paper prints {base}'s numbers for it): its run is {base}'s, in {}",
+                i + 1,
+                rows.len(),
+                row.id,
+                dir.display()
+            );
+        }
         let ended = run.ended();
         if ended && !args.force && !stored_config_is(&dir, &config)? {
             eprintln!(
@@ -314,6 +323,8 @@ pub fn rerun_command(args: &ReproduceOptions, row: &str, flag: &str) -> String {
 /// `--seeds` seeds from `--seed` upward, every selected row, each line a complete command
 /// that trains that row with that seed (`--resume`, or `--force` when given). Lines are seed
 /// by seed in table order, so the first finished jobs make whole tables of the first seed.
+/// A row whose run is another selected row's ([`TableRow::run_id`]: ResNet-18 beside M3) has
+/// no job of its own: two jobs would train one run folder.
 ///
 /// # Errors
 /// As [`selected_rows`]; a seed range past `u64::MAX`.
@@ -329,8 +340,14 @@ pub fn plan(args: &ReproduceOptions) -> Result<Vec<String>> {
             ),
         )
     })?;
+    let mut jobs: Vec<&TableRow> = Vec::new();
+    for row in &rows {
+        if !jobs.iter().any(|job| job.run_id() == row.run_id()) {
+            jobs.push(row);
+        }
+    }
     Ok((args.seed..=last)
-        .flat_map(|seed| rows.iter().map(move |row| job_command(args, &row.id, seed, flag)))
+        .flat_map(|seed| jobs.iter().map(move |row| job_command(args, &row.id, seed, flag)))
         .collect())
 }
 

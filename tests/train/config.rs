@@ -24,6 +24,27 @@ fn snapshot_of_every_rows_resolved_mini_configuration() {
 }
 
 #[test]
+fn rows_that_repeat_a_row_resolve_to_its_run_and_the_others_to_their_own() {
+    for profile in [TrainProfile::Smoke, TrainProfile::Mini, TrainProfile::Full] {
+        let resolve = |id: &str| TrainConfig::resolve(&super::row(id), profile, 2023).unwrap();
+        for (row, run) in [("M0", "L1"), ("M1", "L2"), ("ResNet-18", "M3")] {
+            assert_eq!(resolve(row), resolve(run), "{row} on {profile:?}");
+            assert_eq!(resolve(row).row, run);
+        }
+    }
+    // Every other row resolves to a configuration of its own.
+    let configs: Vec<TrainConfig> = all_rows()
+        .iter()
+        .map(|row| TrainConfig::resolve(row, TrainProfile::Mini, DEFAULT_RUN_SEED).unwrap())
+        .collect();
+    for (i, a) in configs.iter().enumerate() {
+        for b in &configs[i + 1..] {
+            assert!(a != b || a.row == b.row, "rows {} and {} resolve alike", a.row, b.row);
+        }
+    }
+}
+
+#[test]
 fn each_mini_row_warms_up_with_min_reprojection_without_auto_masking_in_its_depth_range() {
     let warmup_of = |id: &str| {
         let config =

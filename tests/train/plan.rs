@@ -34,7 +34,17 @@ fn the_plan_has_one_complete_command_per_row_and_seed() {
          monodepth-repro reproduce S2 --profile mini --seed 2022 --steps 7 --resume\n"
     );
     let table = plan(dir.path(), &["reproduce", "--plan", "--table", "2", "--seeds", "3"]);
-    assert_eq!(table.lines().count(), 33 * 3);
+    // 33 rows, 31 runs: M0 and M1 are L1's and L2's runs.
+    assert_eq!(table.lines().count(), 31 * 3);
+    assert!(!table.contains("reproduce M0 ") && !table.contains("reproduce M1 "), "{table}");
+    // Table 3's ResNet-18 is M3's run: no second job for one run folder beside M3, its own
+    // job (which trains M3's run) without it.
+    let both = plan(dir.path(), &["reproduce", "--plan", "M3", "ResNet-18", "--table", "3"]);
+    assert_eq!(both.lines().count(), 10);
+    assert!(!both.contains("reproduce ResNet-18 "), "{both}");
+    let table3 = plan(dir.path(), &["reproduce", "--plan", "--table", "3"]);
+    assert_eq!(table3.lines().count(), 10);
+    assert!(table3.starts_with("monodepth-repro reproduce ResNet-18 --profile mini --resume\n"));
     assert!(
         !dir.path().join("runs").exists() && !dir.path().join("data").exists(),
         "a plan trains nothing"

@@ -137,3 +137,54 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     assert!(line.contains(&format!("{} -> {}", "0".repeat(64), sums.weights)), "{line}");
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
 }
+
+#[test]
+fn table_3s_resnet_18_is_recorded_once_as_m3s_run_and_shown_from_its_record() {
+    let runs = tempfile::tempdir().unwrap();
+    let options = super::options(runs.path(), Checkpoints::Off);
+    let resolve = |id: &str| {
+        TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap()
+    };
+    let sums = super::finished(&resolve("ResNet-18"), &options);
+    assert!(runs.path().join("smoke/M3/checksums.json").is_file(), "trained as M3's run");
+    // A ResNet-18 run folder of the code before the rows shared a run: not recorded, named.
+    let mut old = resolve("M3");
+    old.row = "ResNet-18".to_string();
+    let old_dir = runs.path().join("smoke/ResNet-18");
+    std::fs::create_dir_all(&old_dir).unwrap();
+    for file in ["metrics.json", "checksums.json"] {
+        std::fs::copy(runs.path().join("smoke/M3").join(file), old_dir.join(file)).unwrap();
+    }
+    std::fs::write(old_dir.join("config.json"), serde_json::to_vec_pretty(&old).unwrap()).unwrap();
+    let results = tempfile::tempdir().unwrap();
+    let changes =
+        monodepth_repro::results::records::record_runs(runs.path(), results.path(), "smoke")
+            .unwrap();
+    assert_eq!(
+        changes,
+        [
+            RecordChange::New(results.path().join("smoke/M3")),
+            RecordChange::SharedRun(old_dir.clone(), "ResNet-18".into(), "M3".into()),
+        ]
+    );
+    let rows = monodepth_repro::results::report::collect(results.path(), "smoke").unwrap();
+    let run_of = |id: &str| {
+        let row = rows.iter().find(|r| r.row.id == id).unwrap();
+        assert!(!row.stale, "{id}");
+        row.run.as_ref().map(|(_, checksums, _)| checksums.clone())
+    };
+    assert_eq!(run_of("M3").as_ref(), Some(&sums));
+    assert_eq!(run_of("ResNet-18").as_ref(), Some(&sums), "Table 3's line is M3's record");
+    // Its diagnostics are M3's, under its own id (the verdicts look rows up by id).
+    let diagnostics =
+        monodepth_repro::results::truth::collect_diagnostics(results.path(), "smoke", &rows)
+            .unwrap();
+    let of = |id: &str| {
+        diagnostics
+            .iter()
+            .find(|d| d.row == id)
+            .map(|d| serde_json::to_string(&d.saturation).unwrap())
+    };
+    assert!(of("ResNet-18").is_some());
+    assert_eq!(of("ResNet-18"), of("M3"));
+}

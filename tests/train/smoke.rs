@@ -141,13 +141,20 @@ fn every_table_3_row_trains_on_the_smoke_profile_to_its_pinned_checksums() {
 fn check_table(table: u32, expected_rows: usize) {
     let runs = tempfile::tempdir().unwrap();
     let options = super::options(runs.path(), Checkpoints::Off);
-    let mut rows = BTreeMap::new();
+    let mut rows: BTreeMap<String, [String; 3]> = BTreeMap::new();
     let mut values = BTreeMap::new();
     for row in table_rows(table).unwrap() {
         let config = TrainConfig::resolve(&row, TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
-        let sums = super::finished(&config, &options);
-        rows.insert(row.id.clone(), [sums.weights, sums.predictions, sums.metrics]);
-        values.insert(row.id.clone(), row_values(&runs.path().join("smoke").join(&row.id)));
+        // M0 and M1 are the runs of L1 and L2, trained above in this table.
+        let sums = match rows.get(&config.row) {
+            Some(sums) => sums.clone(),
+            None => {
+                let sums = super::finished(&config, &options);
+                [sums.weights, sums.predictions, sums.metrics]
+            }
+        };
+        rows.insert(row.id.clone(), sums);
+        values.insert(row.id.clone(), row_values(&runs.path().join("smoke").join(&config.row)));
     }
     assert_eq!(rows.len(), expected_rows);
     let found = PinSet { cpu: cpu_fingerprint(), rows };
@@ -213,7 +220,7 @@ fn check_table(table: u32, expected_rows: usize) {
 }
 
 #[test]
-fn table_3s_resnet_18_row_is_m3() {
+fn rows_that_repeat_a_row_are_pinned_to_its_run() {
     let read = |table: u32| -> Pins {
         let path = crate::common::repo_root()
             .join(format!("snapshots/train_smoke_checksums_table{table}.json"));
@@ -223,8 +230,10 @@ fn table_3s_resnet_18_row_is_m3() {
     assert_eq!(table2.sets.len(), table3.sets.len(), "both tables pinned on the same CPUs");
     for (two, three) in table2.sets.iter().zip(&table3.sets) {
         assert_eq!(two.cpu, three.cpu);
-        let (m3, resnet18) = (&two.rows["M3"], &three.rows["ResNet-18"]);
-        // Same settings and seed: same weights and predictions; metrics.json names the row.
-        assert_eq!(m3[..2], resnet18[..2], "on {}", two.cpu);
+        // M0, M1 and ResNet-18 resolve to L1's, L2's and M3's runs (`TableRow::same_run_as`):
+        // the same three files.
+        assert_eq!(two.rows["M3"], three.rows["ResNet-18"], "on {}", two.cpu);
+        assert_eq!(two.rows["L1"], two.rows["M0"], "on {}", two.cpu);
+        assert_eq!(two.rows["L2"], two.rows["M1"], "on {}", two.cpu);
     }
 }
