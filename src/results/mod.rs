@@ -9,6 +9,7 @@
 //! | [`report`] | result tables and figures in REPRODUCING.md and `docs/` |
 //! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
 //! | [`components`] | whether the brightness transform, the uncertainty map and the motion map act |
+//! | [`ledger`] | the wall and CPU time the recorded runs spent |
 //! | [`masks`] | auto-masking, min reprojection and depth consistency against the true occlusion |
 //! | [`preregistration`] | the pre-registered comparisons over several seeds, decided by the protocol |
 //! | [`truth`] | depth against the representation's bounds; learning curves |
@@ -16,6 +17,7 @@
 
 pub mod comparisons;
 pub mod components;
+pub mod ledger;
 pub mod masks;
 pub mod preregistration;
 pub mod records;

@@ -464,6 +464,18 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         }
     }
     let warmups = collect_warmups(&args.results, args.profile.name())?;
+    let mut timed: Vec<String> = if registered {
+        registration.seeds.iter().map(|&seed| registration.group(seed)).collect()
+    } else {
+        vec![group.clone()]
+    };
+    timed.extend(
+        [TrainingSignal::ExactPoses, TrainingSignal::SupervisedDepth]
+            .map(|signal| format!("{group}{}", signal_suffix(signal))),
+    );
+    timed.push(format!("{}/warmup", args.profile.name()));
+    let time =
+        crate::results::ledger::render(&crate::results::ledger::collect(&args.results, &timed)?);
     let truth = [
         truth::render_references(&results, &diagnostics, &oracles),
         truth::render_saturation(&diagnostics),
@@ -476,6 +488,7 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         } else {
             String::new()
         },
+        time,
     ]
     .into_iter()
     .filter(|part| !part.is_empty())

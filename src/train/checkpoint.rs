@@ -17,6 +17,7 @@ use crate::data::io::write_atomic;
 use crate::error::{Error, Result};
 use crate::train::config::TrainConfig;
 use crate::train::model::Model;
+use crate::train::spent::Spent;
 
 /// One row of the loss curve.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -40,6 +41,10 @@ pub struct RunState {
     pub next_step: u64,
     /// Loss rows of steps `0..next_step`.
     pub losses: Vec<LossRow>,
+    /// The time spent on steps `0..next_step` over every invocation; `None` in a checkpoint
+    /// written before the time was kept (2026-12-22), whose run's time is then unknown.
+    #[serde(default)]
+    pub spent: Option<Spent>,
 }
 
 /// `<run>/checkpoint`.

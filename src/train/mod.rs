@@ -16,6 +16,7 @@
 //! | [`data`] | the run's data directory: generated, manifest-checked |
 //! | [`checkpoint`] | model, Adam state and run state; resume |
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
+//! | [`spent`] | the wall and CPU time a run spends, kept across resumes |
 //! | [`run_dir`] | a run folder's file names and its state (empty, unfinished, finished, diverged, stale) |
 //! | [`supervision`] | what a run learns from: self-supervision or an oracle (exact poses, true depth) |
 //! | [`warmup`] | the shared warm-up the mini rows start their pose nets and depth encoders from |
@@ -56,6 +57,7 @@ pub mod reproduce;
 pub mod rows;
 pub mod run;
 pub mod run_dir;
+pub mod spent;
 pub mod step;
 pub mod supervision;
 pub mod warmup;

@@ -18,6 +18,7 @@ use crate::train::run::{
     Checkpoints, LearningCurve, RunOptions, RunStatus, run_dir, stored_config_is,
 };
 use crate::train::run_dir::RunDir;
+use crate::train::spent::Spent;
 
 /// The options of `reproduce`, as the command line gives them.
 #[derive(Debug, Clone)]
@@ -281,6 +282,9 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
                     timing.seconds_per_step,
                     timing.eval_seconds
                 );
+                if let Some(spent) = timing.spent {
+                    println!("  {}", spent_line(&spent));
+                }
                 println!("  sha256 weights     {}", checksums.weights);
                 println!("  sha256 predictions {}", checksums.predictions);
                 println!("  sha256 metrics     {}", checksums.metrics);
@@ -408,4 +412,18 @@ fn shell_word(word: &str) -> String {
     } else {
         format!("'{}'", word.replace('\'', "'\\''"))
     }
+}
+
+/// `reproduce`'s line of a finished run's [`Spent`]: wall and CPU time over its invocations.
+fn spent_line(spent: &Spent) -> String {
+    let cpu = match spent.cpu_seconds {
+        Some(cpu) => format!("{cpu:.0} s of CPU"),
+        None => "CPU time not measured on this platform".to_string(),
+    };
+    format!(
+        "the run in all: {:.0} s wall, {cpu}, in {} invocation{}",
+        spent.wall_seconds,
+        spent.invocations,
+        if spent.invocations == 1 { "" } else { "s" }
+    )
 }

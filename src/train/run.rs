@@ -9,7 +9,7 @@
 //! | `metrics.json` | [`RunMetrics`]: seven metrics, scale ratios, baseline | yes |
 //! | `checksums.json` | [`RunChecksums`]: weights, test predictions, metrics file, CPU | - |
 //! | `depth_<i>.png` | colour-mapped test predictions | - |
-//! | `timing.json` | wall time per phase (varies run to run; not checksummed) | - |
+//! | `timing.json` | wall time per phase; wall and CPU time over all invocations (varies run to run; not checksummed) | - |
 //! | `diagnostics.json` | [`RunDiagnostics`]: the predictions against the representation's bounds | - |
 //! | `curve.csv` | the learning curve, with [`LearningCurve::Every`] ([`crate::train::curve`]) | - |
 //! | `checkpoint/` | the last checkpoint (the final one holds the trained weights) | - |
@@ -44,6 +44,7 @@ use crate::train::fingerprint::cpu_fingerprint;
 use crate::train::mask_truth::{MaskTruth, mask_truth};
 use crate::train::reference::{TruthRegions, layout_prior_errors, truth_regions};
 use crate::train::run_dir::RunDir;
+use crate::train::spent::{Spent, Stopwatch};
 use crate::train::step::StepFrames;
 use crate::train::supervision::{NamedTerm, Supervision, total};
 use crate::train::warmup::{StartingPoint, initial_model};
@@ -92,7 +93,7 @@ pub enum Checkpoints {
     Off,
 }
 
-/// Wall times of a run, seconds (not deterministic; kept out of the checksums).
+/// Wall and CPU times of a run, seconds (not deterministic; kept out of the checksums).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Timing {
     /// Training steps run by this invocation.
@@ -103,6 +104,11 @@ pub struct Timing {
     pub seconds_per_step: f64,
     /// Prediction and metrics.
     pub eval_seconds: f64,
+    /// Everything the run spent on its kept steps and its evaluation, over all invocations
+    /// (learning-curve evaluations included). `None` in a record written before it was kept
+    /// (2026-12-22), or for a run resumed from a checkpoint written before.
+    #[serde(default)]
+    pub spent: Option<Spent>,
 }
 
 /// The content of `diverged.json` ([`RunDir::diverged`]), written when a run stops on a
@@ -215,7 +221,7 @@ pub enum RunStatus {
         /// Its metrics.
         metrics: Box<RunMetrics>,
         /// Its wall times.
-        timing: Timing,
+        timing: Box<Timing>,
     },
     /// Stopped by [`RunOptions::stop_after`] with a checkpoint after `steps` steps.
     Stopped {
@@ -288,9 +294,12 @@ pub fn run_row_in(
         _ => (
             initial_model(config, start, &device)?,
             optim,
-            RunState { next_step: 0, losses: Vec::new() },
+            RunState { next_step: 0, losses: Vec::new(), spent: Some(Spent::NONE) },
         ),
     };
+    // What the kept steps cost before this invocation, and this invocation's clock.
+    let spent_before = state.spent;
+    let clock = Stopwatch::start();
     start_run_dir(&dir, config, options)?;
     let mut curve = Curve::start(config, options, &root, &splits, &run, state.next_step)?;
     curve.evaluate_due(&model, config, state.next_step, &eval_device)?;
@@ -335,6 +344,7 @@ pub fn run_row_in(
         curve.evaluate_due(&model, config, done, &eval_device)?;
         if done % config.checkpoint_every == 0 || done == config.steps || stopping {
             if options.checkpoints == Checkpoints::Periodic {
+                state.spent = spent_before.map(|before| before.then(clock.elapsed()));
                 checkpoint::save(&dir, &model, &optim, &state)?;
             }
             write_atomic(&run.loss(), loss_csv(&names, &state.losses).as_bytes())?;
@@ -394,10 +404,11 @@ pub fn run_row_in(
         train_seconds,
         seconds_per_step: if steps_run > 0 { train_seconds / steps_run as f64 } else { 0.0 },
         eval_seconds: eval_started.elapsed().as_secs_f64(),
+        spent: spent_before.map(|before| before.then(clock.elapsed())),
     };
     write_atomic(&run.timing(), &serde_json::to_vec_pretty(&timing).expect("json"))?;
     write_atomic(&run.checksums(), &serde_json::to_vec_pretty(&checksums).expect("json"))?;
-    Ok(RunStatus::Finished { dir, checksums, metrics: Box::new(metrics), timing })
+    Ok(RunStatus::Finished { dir, checksums, metrics: Box::new(metrics), timing: Box::new(timing) })
 }
 
 /// Whether `dir/config.json` holds exactly `config`: `false` for a run of another seed,

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Command;
 
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::run::{Checkpoints, RunChecksums, run_dir};
+use monodepth_repro::train::run::{Checkpoints, RunChecksums, Timing, run_dir};
 use monodepth_repro::train::run_dir::RunDir;
 use monodepth_repro::train::{RunOptions, RunStatus, TrainConfig, TrainProfile, run_row};
 
@@ -71,4 +71,52 @@ fn a_resumed_run_ends_with_the_checksums_of_an_uninterrupted_one() {
     assert!(!diverged.exists(), "a stale {} is removed by the resume", diverged.display());
     let loss = |runs: &Path| std::fs::read(run_dir(runs, &config).join("loss.csv")).unwrap();
     assert_eq!(loss(interrupted.path()), loss(straight.path()));
+
+    // The time of both invocations is kept: the resumed run's is the first's plus its own.
+    let timing = |runs: &Path| -> Timing {
+        serde_json::from_slice(&std::fs::read(run_dir(runs, &config).join("timing.json")).unwrap())
+            .unwrap()
+    };
+    let (straight, resumed) = (timing(straight.path()), timing(interrupted.path()));
+    let (one, two) = (straight.spent.unwrap(), resumed.spent.unwrap());
+    assert_eq!((one.invocations, two.invocations), (1, 2));
+    assert_eq!(resumed.steps_run, 1, "the resumed invocation trains the last step alone");
+    assert!(
+        two.wall_seconds > resumed.train_seconds + resumed.eval_seconds,
+        "the first invocation's time is kept: {two:?} against {resumed:?}"
+    );
+    assert!(one.wall_seconds >= straight.train_seconds + straight.eval_seconds, "{one:?}");
+    if cfg!(unix) {
+        let (cpu_one, cpu_two) = (one.cpu_seconds.unwrap(), two.cpu_seconds.unwrap());
+        assert!(cpu_one > 0.0 && cpu_two > 0.0, "{one:?} {two:?}");
+    }
+}
+
+#[test]
+fn a_checkpoint_written_before_the_time_was_kept_resumes_with_its_time_unknown() {
+    let config = {
+        let mut c =
+            TrainConfig::resolve(&super::row("S2"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+        c.steps = 2;
+        c
+    };
+    let runs = tempfile::tempdir().unwrap();
+    let stop =
+        RunOptions { stop_after: Some(1), ..super::options(runs.path(), Checkpoints::Periodic) };
+    assert!(matches!(run_row(&config, &stop).unwrap(), RunStatus::Stopped { steps: 1 }));
+    // Rewrite the checkpoint's state as an older binary wrote it: no `spent`.
+    let state_path = run_dir(runs.path(), &config).join("checkpoint").join("state.json");
+    let mut state: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&state_path).unwrap()).unwrap();
+    assert!(state["spent"]["invocations"] == 1, "{state}");
+    state.as_object_mut().unwrap().remove("spent");
+    std::fs::write(&state_path, serde_json::to_vec(&state).unwrap()).unwrap();
+    let resume = RunOptions { resume: true, ..super::options(runs.path(), Checkpoints::Periodic) };
+    super::finished(&config, &resume);
+    let timing: Timing = serde_json::from_slice(
+        &std::fs::read(run_dir(runs.path(), &config).join("timing.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(timing.spent, None, "unknown, not the last invocation's alone");
+    assert_eq!(timing.steps_run, 1);
 }

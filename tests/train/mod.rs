@@ -11,6 +11,7 @@ mod determinism;
 mod device;
 mod figures;
 mod kitti_recipe;
+mod ledger;
 mod loss_axes;
 mod oracle;
 mod plan;

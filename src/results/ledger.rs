@@ -1,0 +1,129 @@
+//! The time the recorded runs spent: per folder of records (a group, its other seeds, its
+//! oracles, the warm-ups), summed from each finished run's `timing.json`. The campaign's wall
+//! and CPU time (issue 18) is this table's total; time is not deterministic, so nothing here
+//! is checksummed.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::results::records::sorted_subdirs;
+use crate::train::run::Timing;
+use crate::train::run_dir::RunDir;
+
+/// The time of the finished runs recorded in one folder of `results/`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FolderTime {
+    /// The folder, relative to `results/` (`mini-500steps`, `mini/warmup`).
+    pub folder: String,
+    /// Finished runs (a `checksums.json`).
+    pub finished: usize,
+    /// Of those, the runs whose whole time is recorded ([`Timing::spent`]).
+    pub kept: usize,
+    /// Their wall seconds, summed.
+    pub wall_seconds: f64,
+    /// Their CPU seconds, summed; `None` when one of them has none.
+    pub cpu_seconds: Option<f64>,
+    /// The invocations that trained them.
+    pub invocations: u32,
+    /// The other finished runs' wall seconds of their last invocation alone (training and
+    /// evaluation; a lower bound of their time), summed; runs without `timing.json` add 0.
+    pub last_invocation_seconds: f64,
+}
+
+/// The [`FolderTime`] of each folder in `folders` (relative to `results`) that holds a
+/// finished run, in the order given.
+///
+/// # Errors
+/// An unreadable folder, or a `timing.json` that does not parse.
+pub fn collect(results: &Path, folders: &[String]) -> Result<Vec<FolderTime>> {
+    let mut times = Vec::new();
+    for folder in folders {
+        let mut time = FolderTime {
+            folder: folder.clone(),
+            finished: 0,
+            kept: 0,
+            wall_seconds: 0.0,
+            cpu_seconds: Some(0.0),
+            invocations: 0,
+            last_invocation_seconds: 0.0,
+        };
+        for dir in sorted_subdirs(&results.join(folder))?.iter().map(RunDir::new) {
+            if !dir.checksums().is_file() {
+                continue;
+            }
+            time.finished += 1;
+            let path = dir.timing();
+            if !path.is_file() {
+                continue;
+            }
+            let bytes = crate::data::io::read(&path)?;
+            let timing: Timing = serde_json::from_slice(&bytes)
+                .map_err(|e| Error::parse(&path, format!("expected a run's timing: {e}")))?;
+            match timing.spent {
+                Some(spent) => {
+                    time.kept += 1;
+                    time.wall_seconds += spent.wall_seconds;
+                    time.cpu_seconds = time.cpu_seconds.zip(spent.cpu_seconds).map(|(a, b)| a + b);
+                    time.invocations += spent.invocations;
+                }
+                None => time.last_invocation_seconds += timing.train_seconds + timing.eval_seconds,
+            }
+        }
+        if time.finished > 0 {
+            times.push(time);
+        }
+    }
+    Ok(times)
+}
+
+/// The markdown table of `times`, with a total line when there are several; empty for none.
+pub fn render(times: &[FolderTime]) -> String {
+    if times.is_empty() {
+        return String::new();
+    }
+    let hours = |s: f64| format!("{:.2}", s / 3600.0);
+    let line = |name: &str, t: &FolderTime| {
+        let (wall, cpu, invocations) = if t.kept == 0 {
+            ("-".to_string(), "-".to_string(), "-".to_string())
+        } else {
+            (
+                hours(t.wall_seconds),
+                t.cpu_seconds.map(hours).unwrap_or_else(|| "not measured".to_string()),
+                t.invocations.to_string(),
+            )
+        };
+        let earlier = match t.finished - t.kept {
+            0 => "-".to_string(),
+            n => format!("{n}: {}", hours(t.last_invocation_seconds)),
+        };
+        format!(
+            "| {name} | {} | {} | {wall} | {cpu} | {invocations} | {earlier} |\n",
+            t.finished, t.kept
+        )
+    };
+    let mut out = String::from(
+        "Time spent by the recorded runs (each finished run's `timing.json`: wall and CPU time, \
+         user + system, of the steps it kept and its evaluation, summed over the invocations \
+         that trained them; steps lost to an interruption and trained again count once). Runs \
+         recorded before this was kept (2026-12-22) have only their last invocation's wall \
+         time, a lower bound:\n\n\
+         | records | finished runs | with their whole time | wall h | CPU h | invocations | \
+         without it: runs, wall h of the last invocation |\n|---|---|---|---|---|---|---|\n",
+    );
+    for t in times {
+        out.push_str(&line(&format!("`{}`", t.folder), t));
+    }
+    if times.len() > 1 {
+        let total = times.iter().skip(1).fold(times[0].clone(), |a, t| FolderTime {
+            folder: String::new(),
+            finished: a.finished + t.finished,
+            kept: a.kept + t.kept,
+            wall_seconds: a.wall_seconds + t.wall_seconds,
+            cpu_seconds: a.cpu_seconds.zip(t.cpu_seconds).map(|(x, y)| x + y),
+            invocations: a.invocations + t.invocations,
+            last_invocation_seconds: a.last_invocation_seconds + t.last_invocation_seconds,
+        });
+        out.push_str(&line("all", &total));
+    }
+    out
+}
