@@ -39,7 +39,7 @@ pub fn collect_diagnostics(
 }
 
 /// The learning curve of every row whose record has one (finished or still training), in
-/// table order.
+/// table order; a record of an older configuration (stale) is left out.
 ///
 /// # Errors
 /// A `curve.csv` that cannot be read or parsed (named with its line).
@@ -49,7 +49,9 @@ pub fn collect_curves(
     results: &[RowResult],
 ) -> Result<Vec<(String, Vec<CurvePoint>)>> {
     let mut out = Vec::new();
-    for r in results {
+    // A record of an older configuration is not shown: its curve is of other settings, and
+    // beside the current curves it would read as one of them.
+    for r in results.iter().filter(|r| !r.stale) {
         let path = RunDir::new(results_dir.join(group).join(r.row.run_id())).curve();
         if path.is_file() {
             let text = crate::data::io::read_text(&path)?;

@@ -66,3 +66,34 @@ fn a_damaged_curve_file_is_refused_with_its_line() {
     let error = parse_curve_csv(path, &backwards).unwrap_err().to_string();
     assert!(error.contains("line 3") && error.contains("increasing"), "{error}");
 }
+
+#[test]
+fn a_curve_of_an_older_configuration_is_not_shown_beside_the_current_ones() {
+    use monodepth_repro::results::report::collect;
+    use monodepth_repro::results::truth::collect_curves;
+    let results = tempfile::tempdir().unwrap();
+    let group = results.path().join("smoke-3steps");
+    let point = "0,5e-1,3e-1,1.3e1,5.5e-1,1e1,0e0,1e0\n100,3e-1,5e-1,7.7e0,5.5e-1,1.7e1,0e0,1e0\n";
+    let curve = format!("{CURVE_HEADER}\n{point}");
+    // S2: a run of this code still training (its config.json is what S2 resolves to now).
+    let s2 = RunDir::new(group.join("S2"));
+    std::fs::create_dir_all(s2.path()).unwrap();
+    std::fs::write(s2.config(), serde_json::to_vec_pretty(&s2_three_steps()).unwrap()).unwrap();
+    std::fs::write(s2.curve(), &curve).unwrap();
+    // M3: a record whose configuration this code no longer resolves.
+    let m3 = RunDir::new(group.join("M3"));
+    std::fs::create_dir_all(m3.path()).unwrap();
+    let mut old = s2_three_steps();
+    old.row = "M3".into();
+    std::fs::write(m3.config(), serde_json::to_vec_pretty(&old).unwrap()).unwrap();
+    std::fs::write(m3.curve(), &curve).unwrap();
+
+    let rows = collect(results.path(), "smoke-3steps").unwrap();
+    let stale: Vec<&str> = rows.iter().filter(|r| r.stale).map(|r| r.row.id.as_str()).collect();
+    // Table 3's ResNet-18 reads M3's record (M3's run).
+    assert_eq!(stale, ["M3", "ResNet-18"], "M3's record is of S2's settings, not M3's");
+    let curves = collect_curves(results.path(), "smoke-3steps", &rows).unwrap();
+    let shown: Vec<&str> = curves.iter().map(|(row, _)| row.as_str()).collect();
+    assert_eq!(shown, ["S2"]);
+    assert_eq!(curves[0].1.len(), 2);
+}
