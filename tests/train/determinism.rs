@@ -43,15 +43,18 @@ fn one_and_two_threads_give_identical_checksums() {
     }
 }
 
+/// `row` on the smoke profile, trained for `steps` steps.
+fn smoke_config(row: &str, steps: u64) -> TrainConfig {
+    let mut config =
+        TrainConfig::resolve(&super::row(row), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+    config.steps = steps;
+    config
+}
+
 #[test]
 fn a_resumed_run_ends_with_the_checksums_of_an_uninterrupted_one() {
     // C3: min reprojection + depth consistency, auto-mask tie noise and the motion map.
-    let config = {
-        let mut c =
-            TrainConfig::resolve(&super::row("C3"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
-        c.steps = 3;
-        c
-    };
+    let config = smoke_config("C3", 3);
     let straight = tempfile::tempdir().unwrap();
     let expected = super::finished(&config, &super::options(straight.path(), Checkpoints::Off));
 
@@ -94,12 +97,7 @@ fn a_resumed_run_ends_with_the_checksums_of_an_uninterrupted_one() {
 
 #[test]
 fn a_checkpoint_written_before_the_time_was_kept_resumes_with_its_time_unknown() {
-    let config = {
-        let mut c =
-            TrainConfig::resolve(&super::row("S2"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
-        c.steps = 2;
-        c
-    };
+    let config = smoke_config("S2", 2);
     let runs = tempfile::tempdir().unwrap();
     let stop =
         RunOptions { stop_after: Some(1), ..super::options(runs.path(), Checkpoints::Periodic) };
