@@ -85,6 +85,11 @@ pub enum Verdict {
     /// One of the two runs predicts a constant depth ([`RowResult::constant_depth`]): its
     /// abs_rel is the baseline's, not the method's.
     ConstantDepth,
+    /// The two runs were computed on different kinds of CPU
+    /// ([`crate::train::run::RunChecksums::cpu`]): burn's kernels round differently there,
+    /// so the difference mixes the method with the machine (as the paired comparisons,
+    /// [`crate::results::preregistration::paired_comparison`], it is not counted).
+    DifferentCpus,
 }
 
 impl Verdict {
@@ -107,17 +112,29 @@ impl Verdict {
             Verdict::OursUnchanged => "ours: no change",
             Verdict::NotRun => "not run",
             Verdict::ConstantDepth => "a row's depth is constant",
+            Verdict::DifferentCpus => "rows from different CPUs, not counted",
         }
     }
 }
 
+/// What keeps a measured difference of two finished runs from standing for the method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Caveat {
+    /// Nothing: both runs learn and were computed on one kind of CPU.
+    None,
+    /// One of the two runs predicts a constant depth.
+    ConstantDepth,
+    /// The runs were computed on different kinds of CPU.
+    DifferentCpus,
+}
+
 /// One comparison measured on `results`: the paper's change of abs_rel, ours (both rows
-/// finished), and whether one of the two runs predicts constant depth.
+/// finished), and what keeps ours from standing for the method.
 struct Measured {
     comparison: Comparison,
     paper: f64,
     ours: Option<f64>,
-    constant_depth: bool,
+    caveat: Caveat,
 }
 
 /// Every comparison of [`COMPARISONS`] measured on `results`.
@@ -132,22 +149,33 @@ fn measure(results: &[RowResult]) -> Vec<Measured> {
             .unwrap_or_else(|| panic!("comparison row {id} is one of the 43"))
     };
     let ours = |r: &RowResult| r.run.as_ref().map(|(m, _, _)| f64::from(m.metrics.abs_rel));
+    fn cpu(r: &RowResult) -> Option<&str> {
+        r.run.as_ref().map(|(_, c, _)| c.cpu.as_str())
+    }
     COMPARISONS
         .iter()
         .map(|&comparison| {
             let (base, with) = (find(comparison.base), find(comparison.with));
+            let caveat = if base.constant_depth() || with.constant_depth() {
+                Caveat::ConstantDepth
+            } else if cpu(base).zip(cpu(with)).is_some_and(|(b, w)| b != w) {
+                Caveat::DifferentCpus
+            } else {
+                Caveat::None
+            };
             Measured {
                 comparison,
                 paper: with.row.paper.abs_rel - base.row.paper.abs_rel,
                 ours: ours(base).zip(ours(with)).map(|(b, w)| w - b),
-                constant_depth: base.constant_depth() || with.constant_depth(),
+                caveat,
             }
         })
         .collect()
 }
 
 /// Per comparison of [`COMPARISONS`]: its label (`change: base → with`), the paper's change
-/// of abs_rel and ours (`None` when a row has no finished run or predicts constant depth).
+/// of abs_rel and ours (`None` when a row has no finished run or predicts constant depth, or
+/// the two runs were computed on different kinds of CPU).
 ///
 /// # Panics
 /// As [`render`].
@@ -156,7 +184,7 @@ pub fn differences(results: &[RowResult]) -> Vec<crate::plots::ablations::Differ
         .into_iter()
         .map(|m| {
             let c = m.comparison;
-            let ours = m.ours.filter(|_| !m.constant_depth);
+            let ours = m.ours.filter(|_| m.caveat == Caveat::None);
             (format!("{}: {} → {}", c.change, c.base, c.with), m.paper, ours)
         })
         .collect()
@@ -173,8 +201,11 @@ pub fn render(results: &[RowResult]) -> String {
     for m in measure(results) {
         let (c, paper, ours_delta) = (m.comparison, m.paper, m.ours);
         both_ran |= ours_delta.is_some();
-        let verdict =
-            if m.constant_depth { Verdict::ConstantDepth } else { Verdict::of(paper, ours_delta) };
+        let verdict = match m.caveat {
+            Caveat::None => Verdict::of(paper, ours_delta),
+            Caveat::ConstantDepth => Verdict::ConstantDepth,
+            Caveat::DifferentCpus => Verdict::DifferentCpus,
+        };
         if matches!(verdict, Verdict::Agrees | Verdict::Disagrees) {
             decided += 1;
             agree += usize::from(verdict == Verdict::Agrees);
@@ -194,7 +225,7 @@ pub fn render(results: &[RowResult]) -> String {
     format!(
         "The paper's ablations: change of abs_rel when one method is switched on (negative: it \
          helps). Our sign agrees with the paper's in {agree} of the {decided} comparisons whose \
-         rows both ran (one seed; differences of a few thousandths are within what a seed can \
-         change).\n\n| change | rows | paper | ours | |\n|---|---|---|---|---|\n{rows}"
+         rows both ran on one kind of CPU (one seed; differences of a few thousandths are \
+         within what a seed can change).\n\n| change | rows | paper | ours | |\n|---|---|---|---|---|\n{rows}"
     )
 }

@@ -3,7 +3,7 @@
 use std::collections::BTreeSet;
 
 use monodepth_repro::ops::metrics::DepthErrors;
-use monodepth_repro::results::comparisons::{COMPARISONS, Verdict, render};
+use monodepth_repro::results::comparisons::{COMPARISONS, Verdict, differences, render};
 use monodepth_repro::results::report::RowResult;
 use monodepth_repro::train::evaluate::RunMetrics;
 use monodepth_repro::train::rows::all_rows;
@@ -125,4 +125,47 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
     let section = monodepth_repro::results::report::render(&results, &[], "", "", "mini", &[]);
     assert!(section.contains("| | | O, constant depth | 0.500 |"), "{section}");
     assert!(section.contains("| | | O | 0.400 |"), "{section}");
+}
+
+#[test]
+fn rows_from_different_cpus_are_named_and_left_out_of_the_count() {
+    let baseline = DepthErrors {
+        abs_rel: 0.5,
+        sq_rel: 5.0,
+        rmse: 13.0,
+        rmse_log: 0.6,
+        a1: 0.3,
+        a2: 0.5,
+        a3: 0.7,
+    };
+    // S1 -> S2 (auto-mask) on one CPU, S2 -> S4 (DW-SSIM) across two: the paper has -0.004
+    // and +0.004; ours -0.100 and +0.010, both the paper's sign.
+    let ran = [("S1", 0.40, "cpu a"), ("S2", 0.30, "cpu a"), ("S4", 0.31, "cpu b")];
+    let results: Vec<RowResult> = all_rows()
+        .into_iter()
+        .map(|row| match ran.iter().find(|(id, _, _)| *id == row.id) {
+            Some(&(id, abs_rel, cpu)) => {
+                let mut result = fabricated_run(id, abs_rel, baseline);
+                if let Some((_, checksums, _)) = result.run.as_mut() {
+                    checksums.cpu = cpu.to_string();
+                }
+                result
+            }
+            None => RowResult { row, run: None, diverged: None, stale: false },
+        })
+        .collect();
+    let text = render(&results);
+    assert!(text.contains("| auto-mask | S1 → S2 | -0.004 | -0.100 | agrees |"), "{text}");
+    assert!(
+        text.contains(
+            "| DW-SSIM | S2 → S4 | +0.004 | +0.010 | rows from different CPUs, not counted |"
+        ),
+        "{text}"
+    );
+    assert!(text.contains("in 1 of the 1 comparisons"), "{text}");
+    let plotted: Vec<(String, Option<f64>)> =
+        differences(&results).into_iter().map(|(label, _, ours)| (label, ours)).collect();
+    let ours = |label: &str| plotted.iter().find(|(l, _)| l == label).and_then(|(_, o)| *o);
+    assert!(ours("auto-mask: S1 → S2").is_some_and(|d| (d + 0.1).abs() < 1e-6), "{plotted:?}");
+    assert_eq!(ours("DW-SSIM: S2 → S4"), None, "not drawn: {plotted:?}");
 }
