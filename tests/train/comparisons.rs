@@ -54,6 +54,11 @@ fn the_verdict_compares_signs() {
     assert_eq!(Verdict::of(-0.01, None), Verdict::NotRun);
 }
 
+/// The constant-depth baseline of the made-up runs.
+fn made_up_baseline() -> DepthErrors {
+    DepthErrors { abs_rel: 0.5, sq_rel: 5.0, rmse: 13.0, rmse_log: 0.6, a1: 0.3, a2: 0.5, a3: 0.7 }
+}
+
 /// A made-up finished run of `id` with abs_rel `abs_rel` and every other metric of the baseline.
 fn fabricated_run(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
     let metrics = RunMetrics {
@@ -86,15 +91,7 @@ fn fabricated_run(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
 
 #[test]
 fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
-    let baseline = DepthErrors {
-        abs_rel: 0.5,
-        sq_rel: 5.0,
-        rmse: 13.0,
-        rmse_log: 0.6,
-        a1: 0.3,
-        a2: 0.5,
-        a3: 0.7,
-    };
+    let baseline = made_up_baseline();
     // M0 learns (0.40), M2 predicts a constant depth (its metrics are the baseline's), M1
     // with auto-masking is better than M0 (the paper's sign too: 0.116 against 0.120).
     let ran = [("M0", 0.40), ("M2", 0.5), ("M1", 0.39)];
@@ -129,15 +126,7 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
 
 #[test]
 fn rows_from_different_cpus_are_named_and_left_out_of_the_count() {
-    let baseline = DepthErrors {
-        abs_rel: 0.5,
-        sq_rel: 5.0,
-        rmse: 13.0,
-        rmse_log: 0.6,
-        a1: 0.3,
-        a2: 0.5,
-        a3: 0.7,
-    };
+    let baseline = made_up_baseline();
     // S1 -> S2 (auto-mask) on one CPU, S2 -> S4 (DW-SSIM) across two: the paper has -0.004
     // and +0.004; ours -0.100 and +0.010, both the paper's sign.
     let ran = [("S1", 0.40, "cpu a"), ("S2", 0.30, "cpu a"), ("S4", 0.31, "cpu b")];
