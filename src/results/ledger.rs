@@ -1,7 +1,10 @@
 //! The time the recorded runs spent: per folder of records (a group, its other seeds, its
 //! oracles, the warm-ups), summed from each finished run's `timing.json`. The campaign's wall
 //! and CPU time (issue 18) is this table's total; time is not deterministic, so nothing here
-//! is checksummed.
+//! is checksummed. Records of an older configuration (stale: their `config.json` is not what
+//! their row resolves to now, or for a warm-up what a row's warm-up resolves to now) are
+//! counted apart and their time is left out, so the sums are the time of the records the
+//! report shows.
 
 use std::path::Path;
 
@@ -15,8 +18,11 @@ use crate::train::run_dir::RunDir;
 pub struct FolderTime {
     /// The folder, relative to `results/` (`mini-500steps`, `mini/warmup`).
     pub folder: String,
-    /// Finished runs (a `checksums.json`).
+    /// Finished runs (a `checksums.json`) of this code's configuration.
     pub finished: usize,
+    /// Finished runs of an older configuration (or whose `config.json` is missing): counted,
+    /// their time left out of every sum.
+    pub older: usize,
     /// Of those, the runs whose whole time is recorded ([`Timing::spent`]).
     pub kept: usize,
     /// Their wall seconds, summed.
@@ -41,6 +47,7 @@ pub fn collect(results: &Path, folders: &[String]) -> Result<Vec<FolderTime>> {
         let mut time = FolderTime {
             folder: folder.clone(),
             finished: 0,
+            older: 0,
             kept: 0,
             wall_seconds: 0.0,
             cpu_seconds: Some(0.0),
@@ -49,6 +56,13 @@ pub fn collect(results: &Path, folders: &[String]) -> Result<Vec<FolderTime>> {
         };
         for dir in sorted_subdirs(&results.join(folder))?.iter().map(RunDir::new) {
             if !dir.checksums().is_file() {
+                continue;
+            }
+            let current = dir.config().is_file()
+                && (crate::train::run::run_is_current(dir.path())?
+                    || crate::train::warmup::warmup_is_current(dir.path())?);
+            if !current {
+                time.older += 1;
                 continue;
             }
             time.finished += 1;
@@ -69,7 +83,7 @@ pub fn collect(results: &Path, folders: &[String]) -> Result<Vec<FolderTime>> {
                 None => time.last_invocation_seconds += timing.train_seconds + timing.eval_seconds,
             }
         }
-        if time.finished > 0 {
+        if time.finished + time.older > 0 {
             times.push(time);
         }
     }
@@ -96,8 +110,12 @@ pub fn render(times: &[FolderTime]) -> String {
             0 => "-".to_string(),
             n => format!("{n}: {}", hours(t.last_invocation_seconds)),
         };
+        let older = match t.older {
+            0 => "-".to_string(),
+            n => n.to_string(),
+        };
         format!(
-            "| {name} | {} | {} | {wall} | {cpu} | {invocations} | {earlier} |\n",
+            "| {name} | {} | {} | {wall} | {cpu} | {invocations} | {earlier} | {older} |\n",
             t.finished, t.kept
         )
     };
@@ -106,9 +124,11 @@ pub fn render(times: &[FolderTime]) -> String {
          user + system, of the steps it kept and its evaluation, summed over the invocations \
          that trained them; steps lost to an interruption and trained again count once). Runs \
          recorded before this was kept (2026-12-22) have only their last invocation's wall \
-         time, a lower bound:\n\n\
+         time, a lower bound. Records of an older configuration (shown as stale, or not at \
+         all) are counted in the last column and their time is left out:\n\n\
          | records | finished runs | with their whole time | wall h | CPU h | invocations | \
-         without it: runs, wall h of the last invocation |\n|---|---|---|---|---|---|---|\n",
+         without it: runs, wall h of the last invocation | older configuration: runs |\n\
+         |---|---|---|---|---|---|---|---|\n",
     );
     for t in times {
         out.push_str(&line(&format!("`{}`", t.folder), t));
@@ -117,6 +137,7 @@ pub fn render(times: &[FolderTime]) -> String {
         let total = times.iter().skip(1).fold(times[0].clone(), |a, t| FolderTime {
             folder: String::new(),
             finished: a.finished + t.finished,
+            older: a.older + t.older,
             kept: a.kept + t.kept,
             wall_seconds: a.wall_seconds + t.wall_seconds,
             cpu_seconds: a.cpu_seconds.zip(t.cpu_seconds).map(|(x, y)| x + y),

@@ -76,6 +76,31 @@ pub fn warmup_dir(runs_dir: &Path, warmup: &TrainConfig) -> PathBuf {
     ))
 }
 
+/// Whether the warm-up run in `dir` is one this code trains: its `config.json` is, byte for
+/// byte, the [`warmup_config`] of some row of the tables under its profile, seed and device.
+/// A `config.json` that does not parse is not current.
+///
+/// # Errors
+/// If `config.json` cannot be read.
+pub fn warmup_is_current(dir: &Path) -> Result<bool> {
+    let written = crate::data::io::read(&RunDir::new(dir).config())?;
+    let Ok(stored) = serde_json::from_slice::<TrainConfig>(&written) else {
+        return Ok(false);
+    };
+    for row in crate::train::rows::all_rows() {
+        let Ok(mut config) = TrainConfig::resolve(&row, stored.profile, stored.seed) else {
+            continue;
+        };
+        config.device = stored.device;
+        if let Some(warmup) = warmup_config(&config)?
+            && serde_json::to_vec_pretty(&warmup).expect("config serialises") == written
+        {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
 /// A finished warm-up, checked against the configuration this code resolves for it.
 #[derive(Debug, Clone)]
 pub struct FinishedWarmup {
