@@ -10,7 +10,10 @@
 //! A row's run of another configuration than this code resolves (an older version) is not
 //! recorded; a record is replaced only by a current run of the same row. Warm-ups are
 //! recorded as found: the rows that use one check its configuration and weights
-//! ([`crate::train::warmup`]).
+//! ([`crate::train::warmup`]). A record is never replaced by a run computed on another kind
+//! of CPU (`cpu` in `checksums.json`): a seed's rows start from its warm-ups and are compared
+//! only on one kind, so such a replacement would leave the seed's other records of another
+//! lineage; removing the record is the way to replace it on purpose.
 
 use std::path::{Path, PathBuf};
 
@@ -34,6 +37,9 @@ pub enum RecordChange {
     /// that row's run ([`crate::experiment::TableRow::same_run_as`]): (folder, row, run row).
     /// Not recorded.
     SharedRun(PathBuf, String, String),
+    /// The run was computed on another kind of CPU than its record: (run folder, record,
+    /// the record's CPU, the run's CPU). Not recorded.
+    OtherCpu(PathBuf, PathBuf, String, String),
 }
 
 /// The row of the run folder `dir` (its name) and the row whose run it now is, when the two
@@ -45,9 +51,19 @@ fn shared_run(dir: &Path) -> Option<(String, String)> {
     (run != row.id).then_some((row.id, run))
 }
 
-fn weights_of(dir: &Path) -> Option<String> {
+fn checksums_of(dir: &Path) -> Option<RunChecksums> {
     let bytes = read(&RunDir::new(dir).checksums()).ok()?;
-    serde_json::from_slice::<RunChecksums>(&bytes).ok().map(|c| c.weights)
+    serde_json::from_slice::<RunChecksums>(&bytes).ok()
+}
+
+fn weights_of(dir: &Path) -> Option<String> {
+    checksums_of(dir).map(|c| c.weights)
+}
+
+/// The CPUs of `record` and of `run` when both name one and they differ.
+fn other_cpu(run: &Path, record: &Path) -> Option<(String, String)> {
+    let (was, now) = (checksums_of(record)?.cpu, checksums_of(run)?.cpu);
+    (was != now).then_some((was, now))
 }
 
 /// The folders directly in `root`, sorted by name (none when `root` does not exist).
@@ -131,10 +147,12 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
         let record = parent.join(dir.file_name().expect("a folder"));
         if let Some((row, run)) = shared_run(&dir).filter(|_| !warmup) {
             changes.push(RecordChange::SharedRun(dir, row, run));
-        } else if warmup || run_is_current(&dir)? {
-            changes.push(sync(&dir, &record)?);
-        } else {
+        } else if !warmup && !run_is_current(&dir)? {
             changes.push(RecordChange::Stale(dir));
+        } else if let Some((was, now)) = other_cpu(&dir, &record) {
+            changes.push(RecordChange::OtherCpu(dir, record, was, now));
+        } else {
+            changes.push(sync(&dir, &record)?);
         }
     }
     Ok(changes)
@@ -165,6 +183,12 @@ impl std::fmt::Display for RecordChange {
                 f,
                 "not recorded: {} is a run of {row} under its own name; {row} repeats {run}'s settings and is now {run}'s run, recorded as {run} (the folder can be removed)",
                 dir.display()
+            ),
+            RecordChange::OtherCpu(run, record, was, now) => write!(
+                f,
+                "not recorded: {} was computed on another kind of CPU ({now}) than its record {} ({was}); a seed's rows start from its warm-ups and are compared only on one kind, so train the seed's rows on one kind, or remove the record to replace it",
+                run.display(),
+                record.display()
             ),
         }
     }

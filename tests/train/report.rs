@@ -136,6 +136,26 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
         replaced.records.iter().map(ToString::to_string).find(|c| c.contains("replacing")).unwrap();
     assert!(line.contains(&format!("{} -> {}", "0".repeat(64), sums.weights)), "{line}");
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
+
+    // A record computed on another kind of CPU is not replaced by this machine's run (the
+    // seed's other records started from its warm-ups on that kind): named and left as it is,
+    // a row's record and a warm-up's alike.
+    let (other, cpu) = ("x86_64: another kind", sums.cpu.clone());
+    for id in ["R0", "warmup/S1-2steps-seed2021"] {
+        let checksums = record(id).join("checksums.json");
+        let text = std::fs::read_to_string(&checksums).unwrap();
+        std::fs::write(&checksums, text.replace(&cpu, other)).unwrap();
+    }
+    let kept = report(&args).unwrap();
+    for id in ["R0", "warmup/S1-2steps-seed2021"] {
+        let run = runs.path().join("smoke").join(id);
+        let change = RecordChange::OtherCpu(run, record(id), other.into(), cpu.clone());
+        assert!(kept.records.contains(&change), "{id}: {:?}", kept.records);
+        let text = std::fs::read_to_string(record(id).join("checksums.json")).unwrap();
+        assert!(text.contains(other) && !text.contains(&cpu), "{id}'s record is left: {text}");
+    }
+    let line = kept.records.iter().map(ToString::to_string).find(|c| c.contains(other)).unwrap();
+    assert!(line.starts_with("not recorded: ") && line.contains("remove the record"), "{line}");
 }
 
 #[test]
