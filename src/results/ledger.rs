@@ -23,7 +23,7 @@ pub struct FolderTime {
     /// Finished runs of an older configuration (or whose `config.json` is missing): counted,
     /// their time left out of every sum.
     pub older: usize,
-    /// Of those, the runs whose whole time is recorded ([`Timing::spent`]).
+    /// Of the finished runs, those whose whole time is recorded ([`Timing::spent`]).
     pub kept: usize,
     /// Their wall seconds, summed.
     pub wall_seconds: f64,
