@@ -31,6 +31,9 @@ pub enum RecordChange {
     Replaced(PathBuf, String, String),
     /// A current run, recorded before with the same files (but for `timing.json`).
     Same(PathBuf),
+    /// A run still training whose learning curve was recorded (again): (record, the last
+    /// step its curve has, if any).
+    Training(PathBuf, Option<u64>),
     /// The run folder holds a run of another configuration: not recorded.
     Stale(PathBuf),
     /// The run folder is named after a row that repeats another row's settings and is now
@@ -64,6 +67,14 @@ fn weights_of(dir: &Path) -> Option<String> {
 fn other_cpu(run: &Path, record: &Path) -> Option<(String, String)> {
     let (was, now) = (checksums_of(record)?.cpu, checksums_of(run)?.cpu);
     (was != now).then_some((was, now))
+}
+
+/// The step of the last point of the learning curve recorded in `record`, if it has one.
+fn last_curve_step(record: &Path) -> Option<u64> {
+    let path = RunDir::new(record).curve();
+    let text = crate::data::io::read_text(&path).ok()?;
+    let points = crate::train::curve::parse_curve_csv(&path, &text).ok()?;
+    points.last().map(|p| p.step)
 }
 
 /// The folders directly in `root`, sorted by name (none when `root` does not exist).
@@ -109,6 +120,9 @@ fn sync(run: &Path, record: &Path) -> Result<RecordChange> {
         }
     }
     let record = record.to_path_buf();
+    if !RunDir::new(run).ended() {
+        return Ok(RecordChange::Training(record.clone(), last_curve_step(&record)));
+    }
     Ok(match (existed, unchanged) {
         (false, _) => RecordChange::New(record),
         (true, true) => RecordChange::Same(record),
@@ -174,6 +188,18 @@ impl std::fmt::Display for RecordChange {
                     record.display()
                 )
             }
+            RecordChange::Training(record, step) => match step {
+                Some(step) => write!(
+                    f,
+                    "recorded {} (still training: its learning curve to step {step})",
+                    record.display()
+                ),
+                None => write!(
+                    f,
+                    "recorded {} (still training: no point of its learning curve yet)",
+                    record.display()
+                ),
+            },
             RecordChange::Stale(run) => write!(
                 f,
                 "not recorded: {} holds a run of an older configuration (retrain it with --force)",

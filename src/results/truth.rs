@@ -38,8 +38,10 @@ pub fn collect_diagnostics(
     Ok(out)
 }
 
-/// The learning curve of every row whose record has one (finished or still training), in
-/// table order; a record of an older configuration (stale) is left out.
+/// The learning curve of every run whose record has one (finished or still training), in
+/// table order; a record of an older configuration (stale) is left out. A run that several
+/// rows share ([`crate::experiment::TableRow::run_id`]: Table 3's ResNet-18 is M3's run) is
+/// one curve, labelled with each of its rows (`M3 = ResNet-18`), not one copy per row.
 ///
 /// # Errors
 /// A `curve.csv` that cannot be read or parsed (named with its line).
@@ -48,17 +50,22 @@ pub fn collect_curves(
     group: &str,
     results: &[RowResult],
 ) -> Result<Vec<(String, Vec<CurvePoint>)>> {
-    let mut out = Vec::new();
+    let mut out: Vec<(String, String, Vec<CurvePoint>)> = Vec::new();
     // A record of an older configuration is not shown: its curve is of other settings, and
     // beside the current curves it would read as one of them.
     for r in results.iter().filter(|r| !r.stale) {
-        let path = RunDir::new(results_dir.join(group).join(r.row.run_id())).curve();
+        let run = r.row.run_id();
+        if let Some((_, label, _)) = out.iter_mut().find(|(id, _, _)| id == run) {
+            *label = format!("{label} = {}", r.row.id);
+            continue;
+        }
+        let path = RunDir::new(results_dir.join(group).join(run)).curve();
         if path.is_file() {
             let text = crate::data::io::read_text(&path)?;
-            out.push((r.row.id.clone(), parse_curve_csv(&path, &text)?));
+            out.push((run.to_string(), r.row.id.clone(), parse_curve_csv(&path, &text)?));
         }
     }
-    Ok(out)
+    Ok(out.into_iter().map(|(_, label, points)| (label, points)).collect())
 }
 
 /// The markdown table of where each row's test depth lies against its bounds (empty when

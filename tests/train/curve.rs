@@ -97,3 +97,48 @@ fn a_curve_of_an_older_configuration_is_not_shown_beside_the_current_ones() {
     assert_eq!(shown, ["S2"]);
     assert_eq!(curves[0].1.len(), 2);
 }
+
+#[test]
+fn a_run_that_two_rows_share_is_one_curve_labelled_with_both() {
+    use monodepth_repro::results::report::collect;
+    use monodepth_repro::results::truth::collect_curves;
+    let results = tempfile::tempdir().unwrap();
+    let group = results.path().join("smoke-3steps");
+    let curve = format!("{CURVE_HEADER}\n0,5e-1,3e-1,1.3e1,5.5e-1,1e1,0e0,1e0\n");
+    // M3's run, still training: Table 3's ResNet-18 repeats M3's settings and reads it.
+    let mut m3 =
+        TrainConfig::resolve(&super::row("M3"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+    m3.steps = 3;
+    let dir = RunDir::new(group.join("M3"));
+    std::fs::create_dir_all(dir.path()).unwrap();
+    std::fs::write(dir.config(), serde_json::to_vec_pretty(&m3).unwrap()).unwrap();
+    std::fs::write(dir.curve(), &curve).unwrap();
+
+    let rows = collect(results.path(), "smoke-3steps").unwrap();
+    let curves = collect_curves(results.path(), "smoke-3steps", &rows).unwrap();
+    let shown: Vec<&str> = curves.iter().map(|(row, _)| row.as_str()).collect();
+    assert_eq!(shown, ["M3 = ResNet-18"], "one curve for the one run, not a copy per row");
+}
+
+#[test]
+fn a_run_still_training_is_recorded_as_such_with_its_last_curve_step() {
+    use monodepth_repro::results::records::{RecordChange, record_runs};
+    let (runs, results) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let config = s2_three_steps();
+    let dir = RunDir::new(runs.path().join("smoke-3steps").join("S2"));
+    std::fs::create_dir_all(dir.path()).unwrap();
+    std::fs::write(dir.config(), serde_json::to_vec_pretty(&config).unwrap()).unwrap();
+    std::fs::write(dir.curve(), format!("{CURVE_HEADER}\n0,5e-1,3e-1,1.3e1,5.5e-1,1e1,0e0,1e0\n"))
+        .unwrap();
+    let record = results.path().join("smoke-3steps").join("S2");
+    let changes = record_runs(runs.path(), results.path(), "smoke-3steps").unwrap();
+    assert_eq!(changes, [RecordChange::Training(record.clone(), Some(0))]);
+
+    let two = "0,5e-1,3e-1,1.3e1,5.5e-1,1e1,0e0,1e0\n2,3e-1,5e-1,7.7e0,5.5e-1,1.7e1,0e0,1e0\n";
+    std::fs::write(dir.curve(), format!("{CURVE_HEADER}\n{two}")).unwrap();
+    let changes = record_runs(runs.path(), results.path(), "smoke-3steps").unwrap();
+    assert_eq!(changes, [RecordChange::Training(record.clone(), Some(2))]);
+    let said = changes[0].to_string();
+    assert!(said.contains("still training") && said.contains("to step 2"), "{said}");
+    assert!(RunDir::new(&record).curve().is_file());
+}
