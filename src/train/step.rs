@@ -131,12 +131,23 @@ pub fn forward(
             scale.depth[1] = Some(depth.clone());
         }
     }
-    let mut sources = source_outputs(model, plan, frames, b)?;
-    if let Some(transforms) = &oracle.poses {
-        for (source, transform) in sources.iter_mut().zip(transforms) {
-            source.transform = transform.clone();
+    let wants_brightness = matches!(plan.brightness, BrightnessTerm::Affine { .. });
+    let sources = match &oracle.poses {
+        // The true motion replaces all the pose net gives, so it is not run: a forward whose
+        // outputs no loss reads kept its autodiff graph alive, and the exact-pose oracle grew
+        // by about 0.2 GB a step at the mini profile (docs/notes.md, session 25).
+        Some(transforms) if !wants_brightness => {
+            transforms.clone().map(|transform| SourceOutputs { transform, brightness: None })
         }
-    }
+        Some(transforms) => {
+            let mut sources = source_outputs(model, plan, frames, b)?;
+            for (source, transform) in sources.iter_mut().zip(transforms) {
+                source.transform = transform.clone();
+            }
+            sources
+        }
+        None => source_outputs(model, plan, frames, b)?,
+    };
     let motion = motion_field(model, plan, frames, &scales[0], step)?;
     Ok(StepOutputs { scales, sources, motion })
 }
