@@ -102,7 +102,8 @@ pub struct StepOutputs {
 #[derive(Debug, Clone, Default)]
 pub struct Oracle {
     /// Target-to-source transforms of sources -1 and +1, `[B, 4, 4]` each, used instead of
-    /// the pose net's (whose outputs, brightness included, are otherwise kept).
+    /// the pose net's (whose brightness is kept; without a brightness head the pose net is not
+    /// run, and a model/plan mismatch of that head is then not checked).
     pub poses: Option<[Tensor<3>; 2]>,
     /// Target depth `[B, 1, H, W]`, used for warping at every scale (and as the motion net's
     /// input) instead of the depth net's; smoothness and the other regularisers still see the
