@@ -387,7 +387,15 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
     let results = collect(&args.results, &group)?;
     let diagnostics = truth::collect_diagnostics(&args.results, &group, &results)?;
     let curves = truth::collect_curves(&args.results, &group, &results)?;
-    let oracles = truth::collect_oracles(&args.results, &group)?;
+    let mut oracles = truth::collect_oracles(&args.results, &group)?;
+    if registered {
+        // The main section shows the other seeds' exact-pose oracles when it has none.
+        let mut others = Vec::new();
+        for &seed in &registration.seeds[1..] {
+            others.extend(truth::collect_oracles(&args.results, &registration.group(seed))?);
+        }
+        oracles = truth::with_borrowed_exact_poses(oracles, others);
+    }
     let abs_rel_curves: Vec<crate::plots::loss_curves::Curve> = curves
         .iter()
         .map(|(row, points)| {

@@ -212,6 +212,26 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
 }
 
+/// The exact-pose oracles of other run seeds that a group's section shows when it has none
+/// of its own: `own` unchanged when it holds a current exact-pose oracle, else `own` followed
+/// by the current exact-pose oracles of `others` (the oracles of the other seeds' groups, in
+/// seed order). The test images are the same for every run seed (the dataset seed is fixed),
+/// so such an oracle is a reference point on this section's images; [`render_references`]
+/// names its seed. Supervised oracles are never borrowed: the gap each row closes is
+/// measured to its own seed's.
+///
+/// DIFFERENCE(exact-pose-oracle-other-seed): the main section's seed has no exact-pose oracle
+/// of its own; another seed's stands in, labelled.
+pub fn with_borrowed_exact_poses(own: Vec<OracleRun>, others: Vec<OracleRun>) -> Vec<OracleRun> {
+    let has_own = own.iter().any(|o| o.signal == TrainingSignal::ExactPoses && !o.stale);
+    if has_own {
+        return own;
+    }
+    let borrowed =
+        others.into_iter().filter(|o| o.signal == TrainingSignal::ExactPoses && !o.stale);
+    own.into_iter().chain(borrowed).collect()
+}
+
 /// The supervised oracle the gap is measured to: M3's when recorded, else the first (of the
 /// current configuration: stale runs are never a reference).
 pub fn gap_reference(oracles: &[OracleRun]) -> Option<&RunMetrics> {
@@ -239,6 +259,7 @@ pub fn render_references(
     let Some((constant, _, _)) = results.iter().find_map(|r| r.run.as_ref()) else {
         return String::new();
     };
+    let seed = constant.seed;
     let constant = constant.constant_depth_baseline;
     let mut out = String::from(
         "Reference points on the same test images (abs_rel and a1):\n\n| reference | abs_rel | a1 |\n|---|---|---|\n",
@@ -264,9 +285,23 @@ pub fn render_references(
             out.push_str(&format!(
                 "| {what} ({row}): stale, run with an older configuration, not shown | | |\n"
             ));
+        } else if m.seed != seed {
+            out.push_str(&line(
+                &format!(
+                    "{what} ({row}, {} steps, run seed {}: not this section's)",
+                    m.steps, m.seed
+                ),
+                &m.metrics,
+            ));
         } else {
             out.push_str(&line(&format!("{what} ({row}, {} steps)", m.steps), &m.metrics));
         }
+    }
+    if let Some(other) = oracles.iter().find(|o| !o.stale && o.metrics.seed != seed) {
+        out.push_str(&format!(
+            "\nThe exact-pose oracle of run seed {} stands in for this section's own (run seed {seed}), which is not recorded: the test images are the same (the dataset seed is fixed), but its initialisation, warm-up and batch order are its seed's, so compare it with that seed's rows for a paired view.\n",
+            other.metrics.seed
+        ));
     }
     match gap_reference(oracles) {
         None => out.push_str(

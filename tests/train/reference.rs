@@ -4,7 +4,9 @@
 use burn::tensor::{Tensor, TensorData};
 use monodepth_repro::backend::default_device;
 use monodepth_repro::results::report::collect;
-use monodepth_repro::results::truth::{collect_oracles, gap_closed, render_references};
+use monodepth_repro::results::truth::{
+    collect_oracles, gap_closed, render_references, with_borrowed_exact_poses,
+};
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainingSignal};
 use monodepth_repro::train::oracle::SKY_DEPTH_M;
 use monodepth_repro::train::run::{Checkpoints, run_dir, run_is_current};
@@ -58,6 +60,7 @@ fn the_oracles_train_on_the_synthetic_truth_into_their_own_groups() {
     let section = render_references(&rows, &[], &oracles);
     assert!(section.contains("| supervised oracle (S2, 2 steps) |"), "{section}");
     assert!(section.contains("Share of the gap"), "{section}");
+    borrowed_exact_poses_are_labelled_with_their_seed(&rows, &oracles);
     // A supervised oracle of an older configuration is listed as stale and is no reference.
     let config_path = runs.path().join("smoke-supervised/S2/config.json");
     let stored = std::fs::read_to_string(&config_path).unwrap();
@@ -76,6 +79,41 @@ fn the_oracles_train_on_the_synthetic_truth_into_their_own_groups() {
     );
     assert!(section.contains("No supervised oracle of this configuration"), "{section}");
     assert!(!section.contains("Share of the gap"), "{section}");
+}
+
+/// A section without an exact-pose oracle of its own shows another seed's, named by its seed;
+/// one with its own borrows nothing, and supervised or stale oracles are never borrowed.
+fn borrowed_exact_poses_are_labelled_with_their_seed(
+    rows: &[monodepth_repro::results::report::RowResult],
+    oracles: &[monodepth_repro::results::truth::OracleRun],
+) {
+    let of = |signal| oracles.iter().find(|o| o.signal == signal).unwrap().clone();
+    let (exact, supervised) = (of(TrainingSignal::ExactPoses), of(TrainingSignal::SupervisedDepth));
+    let mut other_exact = exact.clone();
+    other_exact.metrics.seed = 2024;
+    let mut other_supervised = supervised.clone();
+    other_supervised.metrics.seed = 2024;
+    let mut other_stale = other_exact.clone();
+    other_stale.metrics.seed = 2025;
+    other_stale.stale = true;
+    let others = vec![other_supervised, other_exact.clone(), other_stale];
+    let own = vec![exact.clone(), supervised.clone()];
+    assert_eq!(with_borrowed_exact_poses(own.clone(), others.clone()), own, "it has its own");
+    let merged = with_borrowed_exact_poses(vec![supervised.clone()], others);
+    assert_eq!(merged, vec![supervised, other_exact], "only the current exact-pose oracle");
+    let section = render_references(rows, &[], &merged);
+    assert!(
+        section.contains("| exact-pose oracle (S2, 2 steps, run seed 2024: not this section's) |"),
+        "{section}"
+    );
+    assert!(
+        section.contains(&format!(
+            "The exact-pose oracle of run seed 2024 stands in for this section's own (run seed {DEFAULT_RUN_SEED})"
+        )),
+        "{section}"
+    );
+    assert!(section.contains("| supervised oracle (S2, 2 steps) |"), "{section}");
+    assert!(!render_references(rows, &[], oracles).contains("stands in"), "own seed only");
 }
 
 #[test]
