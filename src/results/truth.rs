@@ -297,7 +297,10 @@ pub fn render_references(
             out.push_str(&line(&format!("{what} ({row}, {} steps)", m.steps), &m.metrics));
         }
     }
-    if let Some(other) = oracles.iter().find(|o| !o.stale && o.metrics.seed != seed) {
+    let borrowed = |o: &&OracleRun| {
+        o.signal == TrainingSignal::ExactPoses && !o.stale && o.metrics.seed != seed
+    };
+    if let Some(other) = oracles.iter().find(borrowed) {
         out.push_str(&format!(
             "\nThe exact-pose oracle of run seed {} stands in for this section's own (run seed {seed}), which is not recorded: the test images are the same (the dataset seed is fixed), but its initialisation, warm-up and batch order are its seed's, so compare it with that seed's rows for a paired view.\n",
             other.metrics.seed
