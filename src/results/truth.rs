@@ -223,13 +223,15 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
 /// DIFFERENCE(exact-pose-oracle-other-seed): the main section's seed has no exact-pose oracle
 /// of its own; another seed's stands in, labelled.
 pub fn with_borrowed_exact_poses(own: Vec<OracleRun>, others: Vec<OracleRun>) -> Vec<OracleRun> {
-    let has_own = own.iter().any(|o| o.signal == TrainingSignal::ExactPoses && !o.stale);
-    if has_own {
+    if own.iter().any(is_current_exact_poses) {
         return own;
     }
-    let borrowed =
-        others.into_iter().filter(|o| o.signal == TrainingSignal::ExactPoses && !o.stale);
-    own.into_iter().chain(borrowed).collect()
+    own.into_iter().chain(others.into_iter().filter(is_current_exact_poses)).collect()
+}
+
+/// An exact-pose oracle of the current configuration.
+fn is_current_exact_poses(o: &OracleRun) -> bool {
+    o.signal == TrainingSignal::ExactPoses && !o.stale
 }
 
 /// The supervised oracle the gap is measured to: M3's when recorded, else the first (of the
@@ -297,10 +299,9 @@ pub fn render_references(
             out.push_str(&line(&format!("{what} ({row}, {} steps)", m.steps), &m.metrics));
         }
     }
-    let borrowed = |o: &&OracleRun| {
-        o.signal == TrainingSignal::ExactPoses && !o.stale && o.metrics.seed != seed
-    };
-    if let Some(other) = oracles.iter().find(borrowed) {
+    if let Some(other) =
+        oracles.iter().find(|o| is_current_exact_poses(o) && o.metrics.seed != seed)
+    {
         out.push_str(&format!(
             "\nThe exact-pose oracle of run seed {} stands in for this section's own (run seed {seed}), which is not recorded: the test images are the same (the dataset seed is fixed), but its initialisation, warm-up and batch order are its seed's, so compare it with that seed's rows for a paired view.\n",
             other.metrics.seed
