@@ -14,6 +14,7 @@
 //! | [`preregistration`] | the pre-registered comparisons over several seeds, decided by the protocol |
 //! | [`truth`] | depth against the representation's bounds; learning curves |
 //! | [`verdicts`] | the verdict per claim of the paper, with the truth diagnostic beside it |
+//! | [`warmups`] | the warm-ups of a profile and the records that started from each |
 
 pub mod comparisons;
 pub mod components;
@@ -24,3 +25,4 @@ pub mod records;
 pub mod report;
 pub mod truth;
 pub mod verdicts;
+pub mod warmups;

@@ -14,8 +14,10 @@ use crate::backend::ComputeDevice;
 use crate::data::io::write_atomic;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
-use crate::results::records::{RecordChange, record_runs, sorted_subdirs};
+use crate::results::records::{RecordChange, record_runs};
 use crate::results::truth;
+pub use crate::results::warmups::{WarmupResult, collect_warmups};
+use crate::results::warmups::{render_warmups, with_starters};
 use crate::train::config::{
     TrainProfile, TrainingSignal, device_suffix, group_name, signal_suffix,
 };
@@ -124,37 +126,6 @@ pub fn collect(results: &Path, group: &str) -> Result<Vec<RowResult>> {
         .collect()
 }
 
-/// A finished warm-up ([`crate::train::warmup`]) of the profile.
-#[derive(Debug, Clone)]
-pub struct WarmupResult {
-    /// Its folder name under `results/<profile>/warmup/`
-    /// (`<row>[-<encoder>]-<steps>steps-seed<seed>`).
-    pub name: String,
-    /// Its metrics.
-    pub metrics: RunMetrics,
-    /// Its checksums.
-    pub checksums: RunChecksums,
-}
-
-/// The finished warm-ups in `results/<profile>/warmup/`, by folder name.
-///
-/// # Errors
-/// A finished warm-up whose files do not parse, or an unreadable folder.
-pub fn collect_warmups(results: &Path, profile: &str) -> Result<Vec<WarmupResult>> {
-    sorted_subdirs(&results.join(profile).join("warmup"))?
-        .iter()
-        .map(RunDir::new)
-        .filter(|dir| dir.checksums().is_file())
-        .map(|dir| {
-            Ok(WarmupResult {
-                name: dir.path().file_name().expect("a folder").to_string_lossy().into_owned(),
-                metrics: read_json(&dir.metrics())?,
-                checksums: RunChecksums::read(&dir.checksums())?,
-            })
-        })
-        .collect()
-}
-
 /// The markdown section (between [`begin_marker`] and [`end_marker`]).
 /// `verdicts` is the verdict table ([`crate::results::verdicts`]), placed first; `truth` is
 /// the markdown of [`crate::results::truth`] (saturation, learning curves), placed after the
@@ -237,25 +208,7 @@ pub fn render(
         out.push('\n');
         out.push_str(&comparisons);
     }
-    if !warmups.is_empty() {
-        out.push_str(
-            "\nWarm-ups (the runs whose pose nets and depth encoders the rows start from; \
-             `results/<profile>/warmup/<name>/`):\n\n| warm-up | abs_rel | a1 | ratio med / std | steps | weights |\n|---|---|---|---|---|---|\n",
-        );
-        for w in warmups {
-            let m = &w.metrics;
-            out.push_str(&format!(
-                "| {} | {:.3} | {:.3} | {:.3} / {:.3} | {} | `{}` |\n",
-                w.name,
-                m.metrics.abs_rel,
-                m.metrics.a1,
-                m.ratio_median,
-                m.ratio_std,
-                m.steps,
-                &w.checksums.weights[..12]
-            ));
-        }
-    }
+    out.push_str(&render_warmups(warmups));
     if !truth.is_empty() {
         out.push('\n');
         out.push_str(truth.trim_end());
@@ -471,16 +424,22 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
             figures.push(Figure { path: path.display().to_string(), link, alt: alt.to_string() });
         }
     }
-    let warmups = collect_warmups(&args.results, args.profile.name())?;
-    let mut timed: Vec<String> = if registered {
+    // The groups this section reports on: its seeds' rows and its oracles.
+    let mut section_groups: Vec<String> = if registered {
         registration.seeds.iter().map(|&seed| registration.group(seed)).collect()
     } else {
         vec![group.clone()]
     };
-    timed.extend(
+    section_groups.extend(
         [TrainingSignal::ExactPoses, TrainingSignal::SupervisedDepth]
             .map(|signal| format!("{group}{}", signal_suffix(signal))),
     );
+    let warmups = with_starters(
+        collect_warmups(&args.results, args.profile.name())?,
+        &args.results,
+        &section_groups,
+    )?;
+    let mut timed = section_groups;
     timed.push(format!("{}/warmup", args.profile.name()));
     let time =
         crate::results::ledger::render(&crate::results::ledger::collect(&args.results, &timed)?);

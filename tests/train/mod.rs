@@ -22,6 +22,7 @@ mod run_dir;
 mod smoke;
 mod verdicts;
 mod warmup;
+mod warmup_table;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
