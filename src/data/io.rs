@@ -90,6 +90,12 @@ pub fn read(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(|e| Error::io(path, "reading", e))
 }
 
+/// Reads a whole JSON file (see [`read`]) into `T`; a file that does not parse as `T` is a
+/// parse error naming `path`.
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    serde_json::from_slice(&read(path)?).map_err(|e| Error::parse(path, e.to_string()))
+}
+
 /// Reads a whole UTF-8 text file.
 pub fn read_text(path: &Path) -> Result<String> {
     let bytes = read(path)?;

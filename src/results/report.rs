@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::backend::ComputeDevice;
-use crate::data::io::write_atomic;
+use crate::data::io::{read_json, write_atomic};
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
 use crate::results::records::{RecordChange, record_runs};
@@ -85,11 +85,6 @@ pub struct ReportOptions {
     /// Report the runs trained on this device (`reproduce --device`; a GPU's are in
     /// runs/<profile>-<device>/).
     pub device: ComputeDevice,
-}
-
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let bytes = crate::data::io::read(path)?;
-    serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
 }
 
 /// Reads every row's record in `results/<group>/` (a profile name, or

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use crate::data::io::read_json;
 use crate::diagnostics::RegionErrors;
 use crate::error::{Error, Result};
 use crate::ops::metrics::DepthErrors;
@@ -205,11 +206,6 @@ pub fn collect_oracles(results_dir: &Path, group: &str) -> Result<Vec<OracleRun>
         }
     }
     Ok(out)
-}
-
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let bytes = crate::data::io::read(path)?;
-    serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))
 }
 
 /// The exact-pose oracles of other run seeds that a group's section shows when it has none

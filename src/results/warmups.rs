@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-use crate::data::io::read;
-use crate::error::{Error, Result};
+use crate::data::io::read_json;
+use crate::error::Result;
 use crate::results::records::sorted_subdirs;
 use crate::train::config::TrainConfig;
 use crate::train::evaluate::RunMetrics;
@@ -27,10 +27,6 @@ pub struct WarmupResult {
     /// [`with_starters`]): the group and its run folders, sorted. Empty until
     /// [`with_starters`] fills it.
     pub started: Vec<(String, Vec<String>)>,
-}
-
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    serde_json::from_slice(&read(path)?).map_err(|e| Error::parse(path, e.to_string()))
 }
 
 /// The finished warm-ups in `results/<profile>/warmup/`, by folder name.
