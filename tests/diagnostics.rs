@@ -216,3 +216,77 @@ fn true_visibility_refuses_frames_of_another_size() {
     let (wall, short) = ([10.0f32; 12], [10.0f32; 11]);
     visibility((&wall, &[false; 12]), (&short, &[false; 11]), IDENTITY);
 }
+
+#[test]
+fn auto_mask_tally_splits_the_removed_pixels_by_truth_class() {
+    use monodepth_repro::diagnostics::masks::{AutoMaskTally, Tally};
+    let mut tally = AutoMaskTally::default();
+    // A moving camera: two moving pixels (one removed), three static ones (one removed).
+    tally.add_image(&[0.0, 1.0, 1.0, 0.0, 1.0], &[true, true, false, false, false], false);
+    // A still camera: one moving pixel (removed), two static ones (both removed).
+    tally.add_image(&[0.0, 0.0, 0.0], &[true, false, false], true);
+    assert_eq!(tally.moving, Tally { pixels: 3, hits: 2 });
+    assert_eq!(tally.still_frame, Tally { pixels: 2, hits: 2 });
+    assert_eq!(tally.other, Tally { pixels: 3, hits: 1 });
+    assert_eq!(tally.moving.share(), Some(2.0 / 3.0));
+    assert_eq!(tally.other.share(), Some(1.0 / 3.0));
+    assert_eq!(AutoMaskTally::default().still_frame.share(), None, "no pixel: no share");
+}
+
+#[test]
+fn source_choice_counts_only_the_pixels_exactly_one_source_sees() {
+    use Visibility::{Occluded, OutOfView, Unknown, Visible};
+    use monodepth_repro::diagnostics::masks::{Tally, source_choice};
+    let first = [Visible, Occluded, Visible, Visible, Unknown, OutOfView];
+    let second = [Occluded, Visible, Visible, OutOfView, Visible, Occluded];
+    // Pixel 0: only source 0 sees it, picked 0 (hit). Pixel 1: only source 1, picked 0
+    // (miss). Pixel 2: both see it (not counted). Pixel 3: only source 0, picked 0 (hit).
+    // Pixel 4: no truth for source 0 (not counted). Pixel 5: neither sees it (not counted).
+    let picked = [0.0, 0.0, 1.0, 0.0, 1.0, 1.0];
+    let tally = source_choice(&picked, [&first, &second]);
+    assert_eq!(tally, Tally { pixels: 3, hits: 2 });
+    let coin = source_choice(&[1.0, 1.0], [&[Visible, Occluded], &[OutOfView, Visible]]);
+    assert_eq!(coin.share(), Some(0.5));
+}
+
+#[test]
+fn rejection_agreement_scores_the_rejected_sources_against_the_hidden_ones() {
+    use Visibility::{Occluded, OutOfView, Unknown, Visible};
+    use monodepth_repro::diagnostics::masks::rejection_agreement;
+    // Rejected (kept 0): an occluded pixel (TP), a visible one (FP), an unknown one (not
+    // counted). Kept: an out-of-view pixel (FN), two visible ones (TN).
+    let kept = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
+    let visibility = [Occluded, Visible, Unknown, OutOfView, Visible, Visible];
+    let a = rejection_agreement(&kept, &visibility);
+    assert_eq!(
+        (a.true_positive, a.false_positive, a.false_negative, a.true_negative),
+        (1, 1, 1, 2)
+    );
+    assert_eq!((a.precision(), a.recall()), (Some(0.5), Some(0.5)));
+}
+
+#[test]
+fn motion_agreement_thresholds_the_lengths_into_a_mask() {
+    use monodepth_repro::diagnostics::masks::motion_agreement;
+    // Threshold 0.1: moving 0.3 and 0.2 are found, 0.05 and 0.1 (not above) are missed;
+    // of the static pixels 0.5 is a false alarm, the other three are not.
+    let a = motion_agreement(&[0.3, 0.05, 0.2, 0.1], &[0.0, 0.5, 0.09, 0.1], 0.1);
+    assert_eq!(
+        (a.true_positive, a.false_negative, a.false_positive, a.true_negative),
+        (2, 2, 1, 3)
+    );
+    assert_eq!((a.precision(), a.recall(), a.iou()), (Some(2.0 / 3.0), Some(0.5), Some(0.4)));
+    // A motion map that does not act finds nothing: recall 0, precision undefined.
+    let idle = motion_agreement(&[1e-4, 2e-4], &[1e-4], 0.012);
+    assert_eq!((idle.precision(), idle.recall()), (None, Some(0.0)));
+}
+
+#[test]
+#[should_panic(expected = "the mask has 2 pixels, the moving mask 3")]
+fn auto_mask_tally_refuses_masks_of_another_size() {
+    monodepth_repro::diagnostics::masks::AutoMaskTally::default().add_image(
+        &[1.0, 0.0],
+        &[true, false, false],
+        false,
+    );
+}

@@ -9,12 +9,14 @@
 //! |---|---|
 //! | [`agreement`] | precision, recall and IoU of a predicted mask against a true one |
 //! | [`frames`] | the frames with an exposure change, and those where the camera stands still |
+//! | [`masks`] | the loss's masks against the truth, per image: auto-mask, minimum, consistency, motion |
 //! | [`occlusion`] | what a source frame truly sees of each target pixel (occluded, out of view) |
 //! | [`regions`] | depth errors inside and outside a region; depth edges as a region |
 //! | [`saturation`] | the share of predicted depth at a representation's bounds, its median |
 
 pub mod agreement;
 pub mod frames;
+pub mod masks;
 pub mod occlusion;
 pub mod regions;
 pub mod saturation;

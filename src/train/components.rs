@@ -27,6 +27,7 @@ use crate::data::drive_files::read_exposure;
 use crate::data::layout::moving_mask_path;
 use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
 use crate::data::split_files::SplitFiles;
+use crate::diagnostics::masks::motion_agreement;
 use crate::diagnostics::{BOUND_TOLERANCE, MaskAgreement};
 use crate::error::Result;
 use crate::host::HostTensor;
@@ -276,15 +277,7 @@ pub fn component_activity(
                 static_mean: mean(&still),
                 camera_translation_mean: mean(&camera),
                 agreement: (!moving.is_empty()).then(|| {
-                    let threshold = MOTION_MASK_SHARE * mean(&camera);
-                    let above = |values: &[f64]| values.iter().filter(|&&v| v > threshold).count();
-                    let (tp, fp) = (above(&moving), above(&still_masked));
-                    MaskAgreement {
-                        true_positive: tp as u64,
-                        false_negative: (moving.len() - tp) as u64,
-                        false_positive: fp as u64,
-                        true_negative: (still_masked.len() - fp) as u64,
-                    }
+                    motion_agreement(&moving, &still_masked, MOTION_MASK_SHARE * mean(&camera))
                 }),
             }),
             MotionTerm::Off => None,

@@ -27,8 +27,9 @@ use crate::data::kitti_format::read_depth_png;
 use crate::data::layout::{dense_depth_path, moving_mask_path};
 use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
 use crate::data::split_files::SplitFiles;
+use crate::diagnostics::masks::{AutoMaskTally, Tally, rejection_agreement, source_choice};
 use crate::diagnostics::occlusion::{FrameDepth, Visibility, target_to_source, true_visibility};
-use crate::diagnostics::{FrameClass, MaskAgreement, frame_class, mask_agreement};
+use crate::diagnostics::{FrameClass, MaskAgreement, frame_class};
 use crate::error::Result;
 use crate::host::HostTensor;
 use crate::ops::masks::{auto_mask, min_reprojection};
@@ -81,24 +82,6 @@ pub struct SourceChoice {
     pub pixels: u64,
     /// The share of them where the minimum picks the source that sees the point.
     pub picks_visible: Option<f64>,
-}
-
-/// Counts of removed pixels of one class.
-#[derive(Default)]
-struct Tally {
-    pixels: u64,
-    hits: u64,
-}
-
-impl Tally {
-    fn add(&mut self, hit: bool) {
-        self.pixels += 1;
-        self.hits += u64::from(hit);
-    }
-
-    fn share(&self) -> Option<f64> {
-        (self.pixels > 0).then(|| self.hits as f64 / self.pixels as f64)
-    }
 }
 
 /// The truth of one target image at the training resolution: each source's visibility and
@@ -213,7 +196,7 @@ pub fn mask_truth(
         images: config.data.image_format,
     };
     let triplets = KittiDataset::open(root, &splits.test, options)?;
-    let (mut moving, mut still, mut other) = (Tally::default(), Tally::default(), Tally::default());
+    let mut removal = AutoMaskTally::default();
     let mut choice = Tally::default();
     let mut agreement: Option<MaskAgreement> = None;
     let indices: Vec<usize> = (0..triplets.len()).collect();
@@ -255,39 +238,19 @@ pub fn mask_truth(
         let rejected = (consistency && !consistent.is_empty())
             .then(|| consistent.iter().map(|m| host(m.clone())).collect::<Vec<_>>());
         for (b, truth) in truths.iter().enumerate() {
-            let at = |p: usize| b * pixels + p;
+            let image = b * pixels..(b + 1) * pixels;
             if let Some(kept) = &kept {
-                for p in 0..pixels {
-                    let removed = kept[at(p)] < 0.5;
-                    match (truth.moving[p], truth.class.camera_still) {
-                        (true, _) => moving.add(removed),
-                        (false, true) => still.add(removed),
-                        (false, false) => other.add(removed),
-                    }
-                }
+                removal.add_image(&kept[image.clone()], &truth.moving, truth.class.camera_still);
             }
             if let Some(picked) = &picked {
-                for p in 0..pixels {
-                    let [a, c] = [truth.visibility[0][p], truth.visibility[1][p]];
-                    let seen = match (a, c) {
-                        (Visibility::Visible, x) if x.hidden() => 0.0,
-                        (x, Visibility::Visible) if x.hidden() => 1.0,
-                        _ => continue,
-                    };
-                    choice.add(picked[at(p)] == seen);
-                }
+                let [a, c] = [&truth.visibility[0][..], &truth.visibility[1][..]];
+                let image_choice = source_choice(&picked[image.clone()], [a, c]);
+                choice.pixels += image_choice.pixels;
+                choice.hits += image_choice.hits;
             }
             if let Some(rejected) = &rejected {
                 for (j, mask) in rejected.iter().enumerate() {
-                    let (mut predicted, mut hidden) = (Vec::new(), Vec::new());
-                    for p in 0..pixels {
-                        let v = truth.visibility[j][p];
-                        if v != Visibility::Unknown {
-                            predicted.push(mask[at(p)] < 0.5);
-                            hidden.push(v.hidden());
-                        }
-                    }
-                    let counts = mask_agreement(&predicted, &hidden);
+                    let counts = rejection_agreement(&mask[image.clone()], &truth.visibility[j]);
                     agreement = Some(agreement.map_or(counts, |a| a.combine(counts)));
                 }
             }
@@ -295,12 +258,12 @@ pub fn mask_truth(
     }
     Ok(Some(MaskTruth {
         auto_mask: auto.then(|| AutoMaskRemoval {
-            moving_pixels: moving.pixels,
-            moving_removed: moving.share(),
-            still_frame_pixels: still.pixels,
-            still_frame_removed: still.share(),
-            other_pixels: other.pixels,
-            other_removed: other.share(),
+            moving_pixels: removal.moving.pixels,
+            moving_removed: removal.moving.share(),
+            still_frame_pixels: removal.still_frame.pixels,
+            still_frame_removed: removal.still_frame.share(),
+            other_pixels: removal.other.pixels,
+            other_removed: removal.other.share(),
         }),
         min_reprojection: minimum
             .then(|| SourceChoice { pixels: choice.pixels, picks_visible: choice.share() }),
