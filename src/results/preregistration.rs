@@ -36,7 +36,8 @@ pub struct Preregistration {
     pub rationale: String,
     /// The profile the runs use.
     pub profile: TrainProfile,
-    /// Their optimiser steps (`null`: the profile's).
+    /// Their optimiser steps (`null`: the profile's); the campaign's 500 are
+    /// DIFFERENCE(mini-campaign-budget).
     pub steps: Option<u64>,
     /// The run seeds, each a group `results/<profile>[-<N>steps][-seed<S>]`.
     pub seeds: Vec<u64>,
