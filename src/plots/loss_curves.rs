@@ -10,6 +10,29 @@ use crate::error::Result;
 /// One row's curve: its id and `(step, total loss)` per step; empty when it has no record.
 pub type Curve = (String, Vec<(u64, f64)>);
 
+/// The narrowest figure, so that the title fits above one or two panels.
+const MIN_WIDTH: u32 = 1000;
+
+/// How the panels are laid out: six small ones to a row for a table's rows; one or two
+/// large ones, with larger type, for a learning curve of one or two runs.
+struct Layout {
+    columns: usize,
+    cell: (u32, u32),
+    caption: u32,
+    label: u32,
+    x_labels: usize,
+}
+
+impl Layout {
+    fn for_panels(panels: usize) -> Layout {
+        if panels <= 2 {
+            Layout { columns: panels.max(1), cell: (520, 340), caption: 16, label: 13, x_labels: 7 }
+        } else {
+            Layout { columns: 6, cell: (200, 150), caption: 13, label: 10, x_labels: 3 }
+        }
+    }
+}
+
 /// The figure as PNG bytes; `None` when no row has a curve.
 ///
 /// # Errors
@@ -18,10 +41,10 @@ pub fn figure(curves: &[Curve], title: &str) -> Result<Option<Vec<u8>>> {
     if curves.iter().all(|(_, c)| c.is_empty()) {
         return Ok(None);
     }
-    let columns = 6usize;
+    let layout = Layout::for_panels(curves.len());
+    let (columns, (cell_w, cell_h)) = (layout.columns, layout.cell);
     let rows = curves.len().div_ceil(columns);
-    let (cell_w, cell_h) = (200u32, 150u32);
-    let size = (cell_w * columns as u32, 40 + cell_h * rows as u32);
+    let size = ((cell_w * columns as u32).max(MIN_WIDTH), 40 + cell_h * rows as u32);
     let bytes = png("the loss-curve figure", size, |root| {
         root.fill(&WHITE)?;
         let body = root.titled(title, (FONT, 18))?;
@@ -30,7 +53,7 @@ pub fn figure(curves: &[Curve], title: &str) -> Result<Option<Vec<u8>>> {
             if curve.is_empty() {
                 panel.draw_text(
                     &format!("{id}: not run"),
-                    &(FONT, 13).into_text_style(panel),
+                    &(FONT, layout.caption).into_text_style(panel),
                     (10, 10),
                 )?;
                 continue;
@@ -42,18 +65,18 @@ pub fn figure(curves: &[Curve], title: &str) -> Result<Option<Vec<u8>>> {
                 });
             let pad = ((hi - lo) * 0.08).max(hi.abs() * 1e-3).max(1e-9);
             let mut chart = ChartBuilder::on(panel)
-                .caption(id, (FONT, 13))
+                .caption(id, (FONT, layout.caption))
                 .margin(4)
-                .x_label_area_size(18)
-                .y_label_area_size(44)
+                .x_label_area_size(layout.label + 8)
+                .y_label_area_size(layout.label * 4 + 4)
                 .build_cartesian_2d(0u64..last, (lo - pad)..(hi + pad))?;
             chart
                 .configure_mesh()
-                .x_labels(3)
+                .x_labels(layout.x_labels)
                 .light_line_style(TRANSPARENT)
                 .y_labels(4)
                 .y_label_formatter(&|v| format!("{v:.3}"))
-                .label_style((FONT, 10))
+                .label_style((FONT, layout.label))
                 .draw()?;
             chart.draw_series(LineSeries::new(curve.iter().copied(), OURS.stroke_width(1)))?;
         }

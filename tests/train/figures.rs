@@ -20,7 +20,12 @@ fn a_loss_curve_figure_is_the_same_bytes_for_the_same_curves_and_changes_with_th
         vec![("A".to_string(), vec![(0, 0.3), (1, 0.2), (2, 0.25)]), ("B".to_string(), Vec::new())];
     let first = loss_curves::figure(&curves, "t").unwrap().unwrap();
     assert_eq!(first, loss_curves::figure(&curves, "t").unwrap().unwrap());
-    assert_eq!(dimensions(&first), (1200, 190), "6 panels of 200x150 and a title");
+    assert_eq!(dimensions(&first), (1040, 380), "two large panels of 520x340 and a title");
+    let three = [curves.clone(), vec![("C".to_string(), vec![(0, 0.1)])]].concat();
+    let table = loss_curves::figure(&three, "t").unwrap().unwrap();
+    assert_eq!(dimensions(&table), (1200, 190), "a table's rows: 6 panels of 200x150 to a row");
+    let one = loss_curves::figure(&curves[..1], "t").unwrap().unwrap();
+    assert_eq!(dimensions(&one), (1000, 380), "one panel as wide as the title needs");
     let mut other = curves.clone();
     other[0].1[1].1 = 0.1;
     assert_ne!(first, loss_curves::figure(&other, "t").unwrap().unwrap());
