@@ -429,10 +429,17 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
         [TrainingSignal::ExactPoses, TrainingSignal::SupervisedDepth]
             .map(|signal| format!("{group}{}", signal_suffix(signal))),
     );
+    // A warm-up also started the other seeds' oracles that the section borrows.
+    let mut starters = section_groups.clone();
+    if registered {
+        starters.extend(truth::borrowed_oracle_groups(&oracles, registration.seeds[0], |seed| {
+            registration.group(seed)
+        }));
+    }
     let warmups = with_starters(
         collect_warmups(&args.results, args.profile.name())?,
         &args.results,
-        &section_groups,
+        &starters,
     )?;
     let mut timed = section_groups;
     timed.push(format!("{}/warmup", args.profile.name()));

@@ -225,6 +225,24 @@ pub fn with_borrowed_exact_poses(own: Vec<OracleRun>, others: Vec<OracleRun>) ->
     own.into_iter().chain(others.into_iter().filter(is_current_exact_poses)).collect()
 }
 
+/// The record folders of the oracles in `oracles` that another run seed than `own_seed`
+/// trained (those a section borrows): `group_of(seed)` and the oracle's folder suffix, in
+/// order, each once.
+pub fn borrowed_oracle_groups(
+    oracles: &[OracleRun],
+    own_seed: u64,
+    group_of: impl Fn(u64) -> String,
+) -> Vec<String> {
+    let mut folders: Vec<String> = Vec::new();
+    for o in oracles.iter().filter(|o| o.metrics.seed != own_seed) {
+        let folder = format!("{}{}", group_of(o.metrics.seed), signal_suffix(o.signal));
+        if !folders.contains(&folder) {
+            folders.push(folder);
+        }
+    }
+    folders
+}
+
 /// An exact-pose oracle of the current configuration.
 fn is_current_exact_poses(o: &OracleRun) -> bool {
     o.signal == TrainingSignal::ExactPoses && !o.stale

@@ -5,7 +5,8 @@ use burn::tensor::{Tensor, TensorData};
 use monodepth_repro::backend::default_device;
 use monodepth_repro::results::report::collect;
 use monodepth_repro::results::truth::{
-    collect_oracles, gap_closed, render_references, with_borrowed_exact_poses,
+    borrowed_oracle_groups, collect_oracles, gap_closed, render_references,
+    with_borrowed_exact_poses,
 };
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainingSignal};
 use monodepth_repro::train::oracle::SKY_DEPTH_M;
@@ -101,6 +102,13 @@ fn borrowed_exact_poses_are_labelled_with_their_seed(
     assert_eq!(with_borrowed_exact_poses(own.clone(), others.clone()), own, "it has its own");
     let merged = with_borrowed_exact_poses(vec![supervised.clone()], others);
     assert_eq!(merged, vec![supervised, other_exact], "only the current exact-pose oracle");
+    // The borrowed oracle's record folder (its warm-up's table names it as a starter).
+    let group_of = |seed| format!("smoke-seed{seed}");
+    assert_eq!(
+        borrowed_oracle_groups(&merged, DEFAULT_RUN_SEED, group_of),
+        ["smoke-seed2024-exact-poses"]
+    );
+    assert!(borrowed_oracle_groups(oracles, DEFAULT_RUN_SEED, group_of).is_empty(), "own only");
     let section = render_references(rows, &[], &merged);
     assert!(
         section.contains("| exact-pose oracle (S2, 2 steps, run seed 2024: not this section's) |"),
