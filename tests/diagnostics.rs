@@ -247,6 +247,8 @@ fn source_choice_counts_only_the_pixels_exactly_one_source_sees() {
     assert_eq!(tally, Tally { pixels: 3, hits: 2 });
     let coin = source_choice(&[1.0, 1.0], [&[Visible, Occluded], &[OutOfView, Visible]]);
     assert_eq!(coin.share(), Some(0.5));
+    // Two images add up: 3 + 2 pixels, 2 + 1 hits.
+    assert_eq!(tally.combine(coin), Tally { pixels: 5, hits: 3 });
 }
 
 #[test]

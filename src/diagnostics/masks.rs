@@ -28,6 +28,11 @@ impl Tally {
         self.hits += u64::from(hit);
     }
 
+    /// The counts of two images (or classes) together.
+    pub fn combine(self, other: Tally) -> Tally {
+        Tally { pixels: self.pixels + other.pixels, hits: self.hits + other.hits }
+    }
+
     /// `hits / pixels`; `None` when no pixel was counted.
     pub fn share(&self) -> Option<f64> {
         (self.pixels > 0).then(|| self.hits as f64 / self.pixels as f64)

@@ -244,9 +244,7 @@ pub fn mask_truth(
             }
             if let Some(picked) = &picked {
                 let [a, c] = [&truth.visibility[0][..], &truth.visibility[1][..]];
-                let image_choice = source_choice(&picked[image.clone()], [a, c]);
-                choice.pixels += image_choice.pixels;
-                choice.hits += image_choice.hits;
+                choice = choice.combine(source_choice(&picked[image.clone()], [a, c]));
             }
             if let Some(rejected) = &rejected {
                 for (j, mask) in rejected.iter().enumerate() {
