@@ -48,7 +48,7 @@ impl Prerequisite {
     pub fn describe(&self) -> String {
         match self {
             Prerequisite::WarmUp { config, dir } => format!(
-                "warm-up: row {} with a {} depth encoder for {} steps from scratch, shared by every {} row of seed {} that has this encoder ({})",
+                "warm-up: row {} with the {} depth encoder for {} steps from scratch, shared by every {} row of seed {} that has this encoder ({})",
                 config.row,
                 config.encoder.name(),
                 config.steps,
