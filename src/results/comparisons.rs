@@ -69,6 +69,9 @@ pub const COMPARISONS: &[Comparison] = &[
     pair("EfficientNet-B4 for ResNet-50", "ResNet-50", "EfficientNet-B4"),
 ];
 
+/// The step of the paper's printed abs_rel (three decimals).
+const PRINTED_PRECISION: f64 = 0.001;
+
 /// Whether our change of abs_rel goes the paper's way.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
@@ -78,10 +81,14 @@ pub enum Verdict {
     Disagrees,
     /// The paper prints the same abs_rel for both rows.
     PaperUnchanged,
-    /// Our two runs give the same abs_rel.
+    /// Our two runs give the same abs_rel at the paper's precision: the difference rounds to
+    /// 0.000 at three decimals, the paper's printed precision, so its sign says nothing.
     OursUnchanged,
-    /// One of the two rows has no finished run.
+    /// One of the two rows has no finished run (and neither diverged).
     NotRun,
+    /// One of the two rows diverged ([`RowResult::diverged`]): a non-finite loss stopped it,
+    /// so it has no abs_rel.
+    Diverged,
     /// One of the two runs predicts a constant depth ([`RowResult::constant_depth`]): its
     /// abs_rel is the baseline's, not the method's.
     ConstantDepth,
@@ -98,7 +105,7 @@ impl Verdict {
         match ours {
             None => Verdict::NotRun,
             Some(_) if paper == 0.0 => Verdict::PaperUnchanged,
-            Some(0.0) => Verdict::OursUnchanged,
+            Some(ours) if ours.abs() < PRINTED_PRECISION / 2.0 => Verdict::OursUnchanged,
             Some(ours) if (ours < 0.0) == (paper < 0.0) => Verdict::Agrees,
             Some(_) => Verdict::Disagrees,
         }
@@ -111,6 +118,7 @@ impl Verdict {
             Verdict::PaperUnchanged => "paper: no change",
             Verdict::OursUnchanged => "ours: no change",
             Verdict::NotRun => "not run",
+            Verdict::Diverged => "a row diverged",
             Verdict::ConstantDepth => "a row's depth is constant",
             Verdict::DifferentCpus => "rows from different CPUs, not counted",
         }
@@ -122,6 +130,8 @@ impl Verdict {
 enum Caveat {
     /// Nothing: both runs learn and were computed on one kind of CPU.
     None,
+    /// One of the two rows diverged.
+    Diverged,
     /// One of the two runs predicts a constant depth.
     ConstantDepth,
     /// The runs were computed on different kinds of CPU.
@@ -156,7 +166,9 @@ fn measure(results: &[RowResult]) -> Vec<Measured> {
         .iter()
         .map(|&comparison| {
             let (base, with) = (find(comparison.base), find(comparison.with));
-            let caveat = if base.constant_depth() || with.constant_depth() {
+            let caveat = if base.diverged.is_some() || with.diverged.is_some() {
+                Caveat::Diverged
+            } else if base.constant_depth() || with.constant_depth() {
                 Caveat::ConstantDepth
             } else if cpu(base).zip(cpu(with)).is_some_and(|(b, w)| b != w) {
                 Caveat::DifferentCpus
@@ -203,6 +215,7 @@ pub fn render(results: &[RowResult]) -> String {
         both_ran |= ours_delta.is_some();
         let verdict = match m.caveat {
             Caveat::None => Verdict::of(paper, ours_delta),
+            Caveat::Diverged => Verdict::Diverged,
             Caveat::ConstantDepth => Verdict::ConstantDepth,
             Caveat::DifferentCpus => Verdict::DifferentCpus,
         };

@@ -7,7 +7,7 @@ use monodepth_repro::results::comparisons::{COMPARISONS, Verdict, differences, r
 use monodepth_repro::results::report::RowResult;
 use monodepth_repro::train::evaluate::RunMetrics;
 use monodepth_repro::train::rows::all_rows;
-use monodepth_repro::train::run::RunChecksums;
+use monodepth_repro::train::run::{Divergence, RunChecksums};
 
 /// The settings (field names of the row files) that `change` switches.
 fn switched(change: &str) -> &'static [&'static str] {
@@ -51,6 +51,10 @@ fn the_verdict_compares_signs() {
     assert_eq!(Verdict::of(0.004, Some(-0.01)), Verdict::Disagrees);
     assert_eq!(Verdict::of(0.0, Some(-0.01)), Verdict::PaperUnchanged);
     assert_eq!(Verdict::of(-0.01, Some(0.0)), Verdict::OursUnchanged);
+    // Below the paper's printed precision (0.001) our sign says nothing either.
+    assert_eq!(Verdict::of(0.003, Some(-0.0004)), Verdict::OursUnchanged);
+    assert_eq!(Verdict::of(0.003, Some(0.0004)), Verdict::OursUnchanged);
+    assert_eq!(Verdict::of(0.003, Some(-0.0006)), Verdict::Disagrees);
     assert_eq!(Verdict::of(-0.01, None), Verdict::NotRun);
 }
 
@@ -122,6 +126,44 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
     let section = monodepth_repro::results::report::render(&results, &[], "", "", "mini", &[]);
     assert!(section.contains("| | | O, constant depth | 0.500 |"), "{section}");
     assert!(section.contains("| | | O | 0.400 |"), "{section}");
+}
+
+#[test]
+fn a_diverged_row_is_named_and_left_out_of_the_count() {
+    let baseline = made_up_baseline();
+    // ResNet-50 finishes and DeResNet-50 diverged; M1 -> M3 (the motion map) both finish,
+    // -0.010 against the paper's -0.002.
+    let ran = [("ResNet-50", 0.26), ("M1", 0.30), ("M3", 0.29)];
+    let results: Vec<RowResult> = all_rows()
+        .into_iter()
+        .map(|row| match ran.iter().find(|(id, _)| *id == row.id) {
+            Some(&(id, abs_rel)) => fabricated_run(id, abs_rel, baseline),
+            None if row.id == "DeResNet-50" => {
+                let divergence = Divergence {
+                    step: 122,
+                    term: "smoothness".to_string(),
+                    value: "NaN".to_string(),
+                };
+                RowResult { row, run: None, diverged: Some(divergence), stale: false }
+            }
+            None => RowResult { row, run: None, diverged: None, stale: false },
+        })
+        .collect();
+    let text = render(&results);
+    assert!(
+        text.contains(
+            "| deformable convolutions | ResNet-50 → DeResNet-50 | -0.002 |  | a row diverged |"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "| deformable convolutions | ResNet-101 → DeResNet-101 | +0.002 |  | not run |"
+        ),
+        "{text}"
+    );
+    assert!(text.contains("| motion map | M1 → M3 | -0.002 | -0.010 | agrees |"), "{text}");
+    assert!(text.contains("in 1 of the 1 comparisons"), "{text}");
 }
 
 #[test]
