@@ -168,7 +168,10 @@ fn main() -> anyhow::Result<()> {
                 let mut scan = GradScan { grads: &grads, path: Vec::new(), rows: Vec::new() };
                 model.visit(&mut scan);
                 let bad = scan.rows.iter().filter(|(_, _, n)| *n > 0).count();
-                println!("  {name} alone: {bad} of {} gradient tensors not finite", scan.rows.len());
+                println!(
+                    "  {name} alone: {bad} of {} gradient tensors not finite",
+                    scan.rows.len()
+                );
             }
             break;
         }
