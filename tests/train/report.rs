@@ -103,13 +103,20 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     );
     assert!(first.contains("| | | O | stale: run with an older configuration"), "{first}");
     assert!(!first.contains(&stale.weights[..12]), "the stale run's numbers are not shown");
-    // The paper: R1 0.121 against R0 0.123.
-    let verdict = if ours < 0.0 { "agrees" } else { "**disagrees**" };
+    // The paper: R1 0.121 against R0 0.123. Two smoke steps barely move the rows: a
+    // difference below the paper's printed precision (0.0005) is no change, and not counted.
+    let unchanged = ours.abs() < 0.0005;
+    let verdict = match (unchanged, ours < 0.0) {
+        (true, _) => "ours: no change",
+        (false, true) => "agrees",
+        (false, false) => "**disagrees**",
+    };
     let line = format!("| min reprojection | R0 → R1 | -0.002 | {ours:+.3} | {verdict} |");
     assert!(first.contains(&line), "{line} in {first}");
-    let count = usize::from(ours < 0.0);
-    assert!(first.contains(&format!("in {count} of the 1 comparisons")), "{first}");
+    let (count, decided) = (usize::from(!unchanged && ours < 0.0), usize::from(!unchanged));
+    assert!(first.contains(&format!("in {count} of the {decided} comparisons")), "{first}");
     assert!(first.contains("| auto-mask | R1 → R2 | -0.002 |  | not run |"), "{first}");
+    assert!(first.contains("| auto-mask | S1 → S2 | -0.004 |  | a row diverged |"), "{first}");
     assert!(first.contains("| S1-2steps-seed2021 | "), "the warm-up is listed: {first}");
     assert!(runs.path().join("docs/scale_ratios_smoke.png").is_file());
     let again = report(&args).unwrap();
