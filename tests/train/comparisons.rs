@@ -93,19 +93,24 @@ fn fabricated_run(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
     }
 }
 
-#[test]
-fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
-    let baseline = made_up_baseline();
-    // M0 learns (0.40), M2 predicts a constant depth (its metrics are the baseline's), M1
-    // with auto-masking is better than M0 (the paper's sign too: 0.116 against 0.120).
-    let ran = [("M0", 0.40), ("M2", 0.5), ("M1", 0.39)];
-    let results: Vec<RowResult> = all_rows()
+/// Every row, with a made-up finished run of each row of `ran` (id, abs_rel) and no run of
+/// the others.
+fn made_up_results(ran: &[(&str, f32)], baseline: DepthErrors) -> Vec<RowResult> {
+    all_rows()
         .into_iter()
         .map(|row| match ran.iter().find(|(id, _)| *id == row.id) {
             Some(&(id, abs_rel)) => fabricated_run(id, abs_rel, baseline),
             None => RowResult { row, run: None, diverged: None, stale: false },
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
+    let baseline = made_up_baseline();
+    // M0 learns (0.40), M2 predicts a constant depth (its metrics are the baseline's), M1
+    // with auto-masking is better than M0 (the paper's sign too: 0.116 against 0.120).
+    let results = made_up_results(&[("M0", 0.40), ("M2", 0.5), ("M1", 0.39)], baseline);
     let constant: Vec<&str> =
         results.iter().filter(|r| r.constant_depth()).map(|r| r.row.id.as_str()).collect();
     assert_eq!(constant, ["M2"]);
@@ -133,22 +138,10 @@ fn a_diverged_row_is_named_and_left_out_of_the_count() {
     let baseline = made_up_baseline();
     // ResNet-50 finishes and DeResNet-50 diverged; M1 -> M3 (the motion map) both finish,
     // -0.010 against the paper's -0.002.
-    let ran = [("ResNet-50", 0.26), ("M1", 0.30), ("M3", 0.29)];
-    let results: Vec<RowResult> = all_rows()
-        .into_iter()
-        .map(|row| match ran.iter().find(|(id, _)| *id == row.id) {
-            Some(&(id, abs_rel)) => fabricated_run(id, abs_rel, baseline),
-            None if row.id == "DeResNet-50" => {
-                let divergence = Divergence {
-                    step: 122,
-                    term: "smoothness".to_string(),
-                    value: "NaN".to_string(),
-                };
-                RowResult { row, run: None, diverged: Some(divergence), stale: false }
-            }
-            None => RowResult { row, run: None, diverged: None, stale: false },
-        })
-        .collect();
+    let mut results = made_up_results(&[("ResNet-50", 0.26), ("M1", 0.30), ("M3", 0.29)], baseline);
+    let de50 = results.iter_mut().find(|r| r.row.id == "DeResNet-50").expect("a Table 3 row");
+    de50.diverged =
+        Some(Divergence { step: 122, term: "smoothness".to_string(), value: "NaN".to_string() });
     let text = render(&results);
     assert!(
         text.contains(
