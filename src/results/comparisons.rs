@@ -238,7 +238,8 @@ pub fn render(results: &[RowResult]) -> String {
     format!(
         "The paper's ablations: change of abs_rel when one method is switched on (negative: it \
          helps). Our sign agrees with the paper's in {agree} of the {decided} comparisons whose \
-         rows both ran on one kind of CPU (one seed; differences of a few thousandths are \
-         within what a seed can change).\n\n| change | rows | paper | ours | |\n|---|---|---|---|---|\n{rows}"
+         rows both ran on one kind of CPU and differ, in the paper and in ours, at the paper's \
+         printed precision (ours by 0.0005 or more; one seed; differences of a few thousandths \
+         are within what a seed can change).\n\n| change | rows | paper | ours | |\n|---|---|---|---|---|\n{rows}"
     )
 }
