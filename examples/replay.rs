@@ -4,6 +4,7 @@
 //! and every parameter whose gradient is not finite (the first such step ends the replay).
 //! The steps are the run's own (same batches, augmentation and tie noise: all of them are
 //! functions of the seed and the step), so a diverged run diverges again at its step.
+//! Self-supervised runs (with the exact poses too); a supervised oracle's loss is not this.
 //!
 //! `cargo run --release --example replay -- RUN_DIR [STEPS]`
 //! (RUN_DIR: a folder of `runs/` with `config.json` and a checkpoint; STEPS: at most this
@@ -14,18 +15,17 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use burn::module::{Module, ModuleVisitor, Param, ParamId};
-use burn::optim::{AdamConfig, GradientsParams};
+use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
-use monodepth_repro::data::loader::{
-    AugmentMode, FrameSet, KittiDataset, LoaderOptions, epoch_batches,
-};
 use monodepth_repro::data::split_files::SplitFiles;
 use monodepth_repro::train::TrainConfig;
 use monodepth_repro::train::checkpoint;
+use monodepth_repro::train::config::TrainingSignal;
 use monodepth_repro::train::data::prepare_data;
 use monodepth_repro::train::loss::{LossInputs, loss};
+use monodepth_repro::train::run::{adam, step_frames, triplets};
 use monodepth_repro::train::run_dir::RunDir;
-use monodepth_repro::train::step::{StepFrames, forward};
+use monodepth_repro::train::step::forward;
 use monodepth_repro::train::supervision::Supervision;
 
 /// min, max and the number of non-finite entries.
@@ -74,28 +74,20 @@ fn main() -> anyhow::Result<()> {
         .with_context(|| format!("reading {}", config_path.display()))?;
     let config: TrainConfig = serde_json::from_slice(&bytes)
         .with_context(|| format!("{}: expected a run's config.json", config_path.display()))?;
+    if config.signal == TrainingSignal::SupervisedDepth {
+        anyhow::bail!(
+            "{}: row {} trains on the true depth; replay computes the self-supervised loss",
+            config_path.display(),
+            config.row
+        );
+    }
     let root = prepare_data(&config, None, false)?;
-    let (width, height) = config.resolution;
-    let splits = SplitFiles::of_root(&root);
-    let options = LoaderOptions {
-        width,
-        height,
-        frames: FrameSet::Triplet,
-        images: config.data.image_format,
-    };
-    let train = KittiDataset::open(&root, &splits.train, options)?;
+    let train = triplets(&config, &root, &SplitFiles::of_root(&root).train)?;
     let supervision = Supervision::open(&config, &root)?;
     let device = config.device.device()?.autodiff();
-    let o = &config.optimizer;
-    let optim = AdamConfig::new()
-        .with_beta_1(o.betas.0)
-        .with_beta_2(o.betas.1)
-        .with_epsilon(o.epsilon)
-        .init();
     let ckpt = checkpoint::latest(&dir)
         .with_context(|| format!("{}: no checkpoint to replay from", dir.display()))?;
-    let (mut model, mut optim, state) = checkpoint::load(&ckpt, &config, optim, &device)?;
-    let per_epoch = (train.len() / config.batch_size) as u64;
+    let (mut model, mut optim, state) = checkpoint::load(&ckpt, &config, adam(&config), &device)?;
     // A finished run: the forward of its last step's batch with its final weights, no step.
     let finished = state.next_step == config.steps;
     let first = if finished { config.steps - 1 } else { state.next_step };
@@ -111,12 +103,7 @@ fn main() -> anyhow::Result<()> {
         println!("finished: the forward of step {first}'s batch with the final weights");
     }
     for step in first..end {
-        let epoch = step / per_epoch;
-        let batches = epoch_batches(config.seed, epoch, train.len(), config.batch_size);
-        let indices = &batches[(step % per_epoch) as usize];
-        let batch = train.batch(indices, config.seed, epoch, AugmentMode::Train, &device)?;
-        let oracle = supervision.oracle(&train, &batch, &device)?;
-        let frames = StepFrames { color: batch.color, color_aug: batch.color_aug };
+        let (frames, oracle) = step_frames(&train, &supervision, &config, step, &device)?;
         let outputs = forward(&model, &config.plan, &frames, step, &oracle)?;
         let inputs = LossInputs::for_step(&config.plan, &frames, config.seed, step);
         let terms = loss(&config.plan, &outputs, &frames, &inputs, step)?.named();

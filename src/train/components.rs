@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::drive_files::read_exposure;
 use crate::data::layout::moving_mask_path;
-use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
+use crate::data::loader::AugmentMode;
 use crate::data::split_files::SplitFiles;
 use crate::diagnostics::masks::motion_agreement;
 use crate::diagnostics::{BOUND_TOLERANCE, MaskAgreement};
@@ -151,14 +151,7 @@ pub fn component_activity(
     if !brightness && !uncertainty && !motion {
         return Ok(None);
     }
-    let (width, height) = config.resolution;
-    let options = LoaderOptions {
-        width,
-        height,
-        frames: FrameSet::Triplet,
-        images: config.data.image_format,
-    };
-    let triplets = KittiDataset::open(root, &splits.test, options)?;
+    let triplets = crate::train::run::triplets(config, root, &splits.test)?;
     let (mut bias, mut gain, mut true_bias, mut true_gain) = (vec![], vec![], vec![], vec![]);
     let mut sigma = Vec::new();
     let (mut moving, mut still, mut camera) = (vec![], vec![], vec![]);

@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::data::drive_files::read_poses;
 use crate::data::kitti_format::read_depth_png;
 use crate::data::layout::{dense_depth_path, moving_mask_path};
-use crate::data::loader::{AugmentMode, FrameSet, KittiDataset, LoaderOptions};
+use crate::data::loader::{AugmentMode, KittiDataset};
 use crate::data::split_files::SplitFiles;
 use crate::diagnostics::masks::{AutoMaskTally, Tally, rejection_agreement, source_choice};
 use crate::diagnostics::occlusion::{FrameDepth, Visibility, target_to_source, true_visibility};
@@ -189,13 +189,7 @@ pub fn mask_truth(
     }
     let (width, height) = config.resolution;
     let size = (width as usize, height as usize);
-    let options = LoaderOptions {
-        width,
-        height,
-        frames: FrameSet::Triplet,
-        images: config.data.image_format,
-    };
-    let triplets = KittiDataset::open(root, &splits.test, options)?;
+    let triplets = crate::train::run::triplets(config, root, &splits.test)?;
     let mut removal = AutoMaskTally::default();
     let mut choice = Tally::default();
     let mut agreement: Option<MaskAgreement> = None;

@@ -45,7 +45,7 @@ use crate::train::mask_truth::{MaskTruth, mask_truth};
 use crate::train::reference::{TruthRegions, layout_prior_errors, truth_regions};
 use crate::train::run_dir::RunDir;
 use crate::train::spent::{Spent, Stopwatch};
-use crate::train::step::StepFrames;
+use crate::train::step::{Oracle, StepFrames};
 use crate::train::supervision::{NamedTerm, Supervision, total};
 use crate::train::warmup::{StartingPoint, initial_model};
 
@@ -258,21 +258,10 @@ pub fn run_row_in(
     let run = RunDir::new(&dir);
     check_run_dir(&dir, config, options)?;
     let root = prepare_data(config, options.data_dir.as_deref(), options.progress)?;
-    let (width, height) = config.resolution;
     let splits = options.splits.clone().unwrap_or_else(|| SplitFiles::of_root(&root));
-    let train = KittiDataset::open(
-        &root,
-        &splits.train,
-        LoaderOptions {
-            width,
-            height,
-            frames: FrameSet::Triplet,
-            images: config.data.image_format,
-        },
-    )?;
+    let train = triplets(config, &root, &splits.train)?;
     let test = test_set(&root, &splits, config)?;
-    let batches_per_epoch = train.len() / config.batch_size;
-    if batches_per_epoch == 0 {
+    if train.len() < config.batch_size {
         return Err(Error::invalid(
             train.split_file().display().to_string(),
             format!(
@@ -309,12 +298,7 @@ pub fn run_row_in(
     let first_step = state.next_step;
     while state.next_step < config.steps {
         let step = state.next_step;
-        let epoch = step / batches_per_epoch as u64;
-        let batches = epoch_batches(config.seed, epoch, train.len(), config.batch_size);
-        let indices = &batches[(step % batches_per_epoch as u64) as usize];
-        let batch = train.batch(indices, config.seed, epoch, AugmentMode::Train, &device)?;
-        let oracle = supervision.oracle(&train, &batch, &device)?;
-        let frames = StepFrames { color: batch.color, color_aug: batch.color_aug };
+        let (frames, oracle) = step_frames(&train, &supervision, config, step, &device)?;
         let terms = supervision.loss(&model, config, &frames, step, &oracle)?;
         let values = match finite_terms(config, &dir, step, &terms) {
             Ok(values) => values,
@@ -409,6 +393,47 @@ pub fn run_row_in(
     write_atomic(&run.timing(), &serde_json::to_vec_pretty(&timing).expect("json"))?;
     write_atomic(&run.checksums(), &serde_json::to_vec_pretty(&checksums).expect("json"))?;
     Ok(RunStatus::Finished { dir, checksums, metrics: Box::new(metrics), timing: Box::new(timing) })
+}
+
+/// The samples of `split` (a split file of `root`) as frame triplets at the row's resolution:
+/// how a run reads its training split, and the truth diagnostics their test split.
+///
+/// # Errors
+/// A missing or malformed split file or dataset.
+pub fn triplets(config: &TrainConfig, root: &Path, split: &Path) -> Result<KittiDataset> {
+    let (width, height) = config.resolution;
+    let options = LoaderOptions {
+        width,
+        height,
+        frames: FrameSet::Triplet,
+        images: config.data.image_format,
+    };
+    KittiDataset::open(root, split, options)
+}
+
+/// The frames and the oracle of training step `step`: its batch of the epoch's shuffled order,
+/// augmented as in training, a function of the seed and the step alone.
+///
+/// # Errors
+/// An image that cannot be read, or an oracle's truth that is missing.
+///
+/// # Panics
+/// If `train` holds fewer samples than one batch (`run_row_in` refuses such a split first).
+pub fn step_frames(
+    train: &KittiDataset,
+    supervision: &Supervision,
+    config: &TrainConfig,
+    step: u64,
+    device: &Device,
+) -> Result<(StepFrames, Oracle)> {
+    let per_epoch = (train.len() / config.batch_size) as u64;
+    assert!(per_epoch > 0, "a training split of at least one batch");
+    let epoch = step / per_epoch;
+    let batches = epoch_batches(config.seed, epoch, train.len(), config.batch_size);
+    let indices = &batches[(step % per_epoch) as usize];
+    let batch = train.batch(indices, config.seed, epoch, AugmentMode::Train, device)?;
+    let oracle = supervision.oracle(train, &batch, device)?;
+    Ok((StepFrames { color: batch.color, color_aug: batch.color_aug }, oracle))
 }
 
 /// Whether `dir/config.json` holds exactly `config`: `false` for a run of another seed,
@@ -514,7 +539,8 @@ fn finite_terms(
     Ok(values)
 }
 
-fn adam(config: &TrainConfig) -> ModuleOptimizer {
+/// The row's Adam, as every run builds it (and a checkpoint's state is loaded into).
+pub fn adam(config: &TrainConfig) -> ModuleOptimizer {
     let o = &config.optimizer;
     AdamConfig::new().with_beta_1(o.betas.0).with_beta_2(o.betas.1).with_epsilon(o.epsilon).init()
 }
