@@ -18,13 +18,14 @@ use burn::module::{Module, ModuleVisitor, Param, ParamId};
 use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
 use monodepth_repro::data::split_files::SplitFiles;
+use monodepth_repro::record::RunDir;
 use monodepth_repro::train::TrainConfig;
+use monodepth_repro::train::batches::{step_frames, triplets};
 use monodepth_repro::train::checkpoint;
 use monodepth_repro::train::config::TrainingSignal;
 use monodepth_repro::train::data::prepare_data;
 use monodepth_repro::train::loss::{LossInputs, loss};
-use monodepth_repro::train::run::{adam, step_frames, triplets};
-use monodepth_repro::train::run_dir::RunDir;
+use monodepth_repro::train::run::adam;
 use monodepth_repro::train::step::forward;
 use monodepth_repro::train::supervision::Supervision;
 

@@ -14,12 +14,17 @@
 //! | 5, Tables 2-3 | [`experiment`] | the paper's experiment rows as data |
 //! | 3-5, a row's loss | [`train::plan`], [`train::step`], [`train::loss`] | the row resolved per axis; the networks' predictions; the loss composed from `ops` |
 //! | 4-5, Tables 2-3 | [`train`] | the seeded training loop, checkpoints, evaluation |
+//! | - | [`record`] | a run folder's files, typed, and whether a folder is current |
 //! | 5, Tables 2-3 | [`results`] | the committed records, the report beside the paper's numbers, the ablation pairs |
 //! | 5, ablations | [`protocol`] | paired comparisons over seeds: intervals, verdicts, minimum detectable effect |
 //! | 5, truth diagnostics | [`diagnostics`] | errors on moving objects and occlusion edges vs the rest; mask agreement with the truth |
 //! | - | [`conformance`] | the golden-file contract (v1 and its additions), registry, check and verify |
 //! | - | [`determinism`] | ChaCha8 streams, tensor checksums, manifests |
 //! | - | [`plots`] | the report's figures |
+//! | 4, data | [`data`] | the synthetic KITTI-like drives (renderer, ground truth) and the loader of KITTI raw |
+//! | - | [`backend`] | the burn devices the crate computes on (flex; ndarray, cuda, wgpu by feature) |
+//! | - | [`host`] | host tensors: shape and row-major f32 data between burn, goldens and evaluation |
+//! | - | [`error`] | the crate's one error type and its exit codes |
 //!
 //! Dependencies point one way: `ops` <- `eval` and `conformance`; nothing depends on the binary.
 //!
@@ -47,6 +52,7 @@ pub mod nn;
 pub mod ops;
 pub mod plots;
 pub mod protocol;
+pub mod record;
 pub mod results;
 pub mod train;
 

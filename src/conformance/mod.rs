@@ -9,7 +9,9 @@
 //! - [`check`]: our implementation against golden files (`goldens check`, `cargo test`);
 //! - [`write`]: `goldens write`;
 //! - [`verify`]: another implementation's output files against the goldens;
-//! - [`table`]: the per-function report; [`backends`]: one column per backend.
+//! - [`table`]: the per-function report; [`backends`]: one column per backend;
+//! - [`args`]: validated access to a case's parameters and inputs; [`json_text`]: number
+//!   formatting that reads back exactly, escaping, and `NaN`/`Infinity` tokens.
 
 pub mod args;
 pub mod backends;

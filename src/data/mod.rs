@@ -19,6 +19,7 @@
 //! | [`scene`], [`texture`], [`shading`] | the analytic scene of a drive, procedural textures, colours |
 //! | [`render`], [`lidar`] | the ray caster; the LiDAR pattern and calibration |
 //! | [`kitti_format`], [`layout`], [`splits`] | KITTI file formats, directory layout, split files |
+//! | [`split_files`] | which split files a run reads: the data root's, or `--split`'s |
 //! | [`generate`], [`manifest`], [`io`] | writing a dataset atomically, its sha256 manifest |
 //! | [`truth`] | exact per-frame ground truth for geometry tests |
 //! | [`drive_files`] | the per-drive pose and exposure files, read back (synthetic only) |

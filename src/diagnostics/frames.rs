@@ -29,7 +29,7 @@ pub struct FrameClass {
 /// `None` when `frame` lacks a neighbour in either list.
 ///
 /// # Reference
-/// None: a diagnostic of the harness (issue 17, item 7), from the generator's own files
+/// None: a diagnostic of the harness, from the generator's own files
 /// ([`crate::data::drive_files`]); the exposure rule is
 /// [`crate::data::truth::FrameTruth::has_exposure_change`]'s.
 pub fn frame_class(

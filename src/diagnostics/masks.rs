@@ -1,12 +1,13 @@
-//! The loss's masks scored against the renderer's truth, one image at a time (issue 17,
-//! item 7): what auto-masking removes per truth class, which source the per-pixel minimum
+//! The loss's masks scored against the renderer's truth, one image at a time: what auto-masking removes per truth class, which source the per-pixel minimum
 //! picks where only one source sees the point, the sources depth consistency rejects against
 //! those that do not see it, and the motion map thresholded into a mask against the moving
 //! mask. Host values in, counts out: `train::mask_truth` and `train::components` run the
-//! networks and add each image here.
+//! networks and add each image here. [`MaskTruth`] is the record of the whole test split
+//! (`diagnostics.json`'s `masks`).
 
 use crate::diagnostics::agreement::{MaskAgreement, mask_agreement};
 use crate::diagnostics::occlusion::Visibility;
+use serde::{Deserialize, Serialize};
 
 /// A value of a `{0, 1}` mask below which the pixel counts as masked out (the masks are
 /// exact 0 and 1; the midpoint keeps the test exact).
@@ -205,4 +206,47 @@ pub fn motion_agreement(moving: &[f64], still: &[f64], threshold: f64) -> MaskAg
         false_positive: fp,
         true_negative: still.len() as u64 - fp,
     }
+}
+
+/// The masks of a row against the truth (absent: the row has no such mask).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaskTruth {
+    /// What auto-masking removes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub auto_mask: Option<AutoMaskRemoval>,
+    /// Which source the minimum picks where only one sees the point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_reprojection: Option<SourceChoice>,
+    /// The rejected sources against the hidden ones (predicted: rejected; true: hidden).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_consistency: Option<MaskAgreement>,
+}
+
+/// Share of target pixels auto-masking removes, per truth class (`None`: no such pixel).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AutoMaskRemoval {
+    /// Moving-object pixels measured.
+    pub moving_pixels: u64,
+    /// The share of them removed.
+    pub moving_removed: Option<f64>,
+    /// Pixels (not moving) of frames where the camera stands still.
+    pub still_frame_pixels: u64,
+    /// The share of them removed.
+    pub still_frame_removed: Option<f64>,
+    /// The other pixels: the static scene from a moving camera.
+    pub other_pixels: u64,
+    /// The share of them removed.
+    pub other_removed: Option<f64>,
+}
+
+/// The minimum's choice where exactly one source sees the point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SourceChoice {
+    /// Pixels that one source sees and the other has occluded or out of view.
+    pub pixels: u64,
+    /// The share of them where the minimum picks the source that sees the point.
+    pub picks_visible: Option<f64>,
 }

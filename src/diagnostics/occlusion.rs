@@ -1,6 +1,6 @@
 //! What a source frame truly sees of each target pixel, from the renderer's depth and the
 //! exact camera poses (synthetic data only): the truth that the min-reprojection and
-//! depth-consistency choices are measured against (issue 17, item 7).
+//! depth-consistency choices are measured against.
 
 /// What a source frame sees of one target pixel's surface point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,4 +1,5 @@
-//! Depth errors on a region of an image against the rest.
+//! Depth errors on a region of an image against the rest, and [`TruthRegions`], the record of
+//! a run's regions (`diagnostics.json`'s `regions`).
 
 use crate::ops::metrics::{DepthErrors, depth_errors};
 
@@ -92,4 +93,23 @@ pub fn depth_edges(depth: &[f32], height: usize, width: usize, ratio: f32) -> Ve
         }
     }
     edge
+}
+
+/// The rows' errors on the regions the renderer knows, pooled over the pixels of every test
+/// image.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TruthRegions {
+    /// Inside: pixels of moving objects (the generator's `moving_mask`); outside: the rest.
+    pub moving: RegionErrors,
+    /// Inside: pixels next to a true depth discontinuity of more than 10% (where occlusions
+    /// happen, [`depth_edges`] of the dense depth); outside: the rest.
+    pub depth_edges: RegionErrors,
+    /// Inside: every pixel of the images whose triplet has an exposure change
+    /// ([`crate::diagnostics::frame_class`]); outside: the other images. Absent in runs recorded before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exposure_change: Option<RegionErrors>,
+    /// Inside: every pixel of the images where the camera stands still; outside: the others.
+    /// Absent in runs recorded before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera_still: Option<RegionErrors>,
 }

@@ -1,5 +1,4 @@
-//! Where a row's predicted depth sits against its representation's bounds (issue 17,
-//! item 2): a bounded representation whose depth lies on its floor cannot express the
+//! Where a row's predicted depth sits against its representation's bounds: a bounded representation whose depth lies on its floor cannot express the
 //! scene's depth ordering there, whatever its loss.
 
 use serde::{Deserialize, Serialize};
@@ -24,7 +23,7 @@ pub struct Saturation {
     pub bound_share: f64,
     /// The median of the predicted depths (raw, before median scaling), in network units.
     pub median_depth: f32,
-    /// `median_depth / floor`; `None` without a floor. Issue 17 asks that it be at least 2
+    /// `median_depth / floor`; `None` without a floor. The harness asks that it be at least 2
     /// for every row.
     pub median_over_floor: Option<f32>,
 }

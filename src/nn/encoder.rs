@@ -114,21 +114,6 @@ impl EncoderKind {
         }
     }
 
-    /// Parses the paper's name, case-insensitively, with or without the hyphen.
-    ///
-    /// # Errors
-    /// [`Error::Invalid`] listing the valid names.
-    pub fn from_name(name: &str) -> Result<Self> {
-        let key = |s: &str| s.to_ascii_lowercase().replace(['-', '_'], "");
-        EncoderKind::ALL.into_iter().find(|k| key(k.name()) == key(name)).ok_or_else(|| {
-            let names: Vec<&str> = EncoderKind::ALL.iter().map(|k| k.name()).collect();
-            Error::invalid(
-                "encoder",
-                format!("expected one of {}, found {name:?}", names.join(", ")),
-            )
-        })
-    }
-
     /// The build configuration (deformable variants use [`DeformableKernel::SharedCorners`]).
     pub fn config(self) -> EncoderConfig {
         let deform = DeformableKernel::SharedCorners;

@@ -173,18 +173,6 @@ impl SeededInit for MotionNet {
     }
 }
 
-/// Initialises every lazily initialised parameter of `module`, in field order (for modules
-/// left on burn's own initialisation).
-pub fn materialize_parameters<M: Module>(module: &M) {
-    struct Toucher;
-    impl ModuleVisitor for Toucher {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let _ = param.val();
-        }
-    }
-    module.visit(&mut Toucher);
-}
-
 /// Checksums of every float tensor of `module` (parameters and running statistics), keyed
 /// by module path (`layer1.0.conv1.weight`).
 pub fn parameter_checksums<M: Module>(module: &M) -> ChecksumManifest {

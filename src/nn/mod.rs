@@ -16,6 +16,8 @@
 //! | [`pad_kernel`] | reflection padding as one autodiff op | - |
 //! | [`counts`] | parameter and multiply-accumulate counts walked from the modules | Table 1 |
 //! | [`weights`] | loading torchvision-style state dicts into the ResNet encoders | - |
+//! | [`weights_store`] | one store over the two state-dict formats the loaders read | - |
+//! | [`deform_kernel`] | the deformable convolution with its own backward (the default kernel) | - |
 //! | [`init`] | seeded, order-fixed parameter initialisation and checksums | - |
 //! | [`table1`] | Table 1, ours vs the paper | Table 1 |
 //!

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use super::{FONT, OURS, PAPER, png};
 use crate::error::Result;
-use crate::results::report::RowResult;
+use crate::results::rows::RowResult;
 
 /// The paper's approximate scale ratio for a first-stage row (R, S, L), from its §5 text.
 pub fn paper_scale_ratio(row: &str) -> Option<f64> {

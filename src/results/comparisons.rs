@@ -4,69 +4,128 @@
 //!
 //! Each [`Comparison`] changes one thing between two rows of Table 2 or 3 (the rows'
 //! settings say which; a test checks that each pair differs in exactly the settings its
-//! `change` names). The verdict compares the sign of the change only: one
-//! seed at 100 steps cannot resolve the paper's differences of a few thousandths.
+//! `change` names). This table compares the sign of the change only, on the section's one
+//! seed: a single run cannot resolve the paper's differences of a few thousandths; the
+//! comparisons over several seeds are [`crate::results::preregistration`]'s.
 
-use crate::results::report::RowResult;
+use crate::results::rows::RowResult;
+
+/// What an ablation switches on or replaces, named in the paper's words by [`Change::name`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Change {
+    /// min reprojection
+    MinReprojection,
+    /// auto-mask
+    AutoMask,
+    /// brightness transform
+    BrightnessTransform,
+    /// DW-SSIM
+    DwSsim,
+    /// brightness transform + DW-SSIM
+    BrightnessTransformAndDwSsim,
+    /// scaled disparity for disparity
+    ScaledDisparityForDisparity,
+    /// softplus for scaled disparity
+    SoftplusForScaledDisparity,
+    /// depth consistency for min reprojection
+    DepthConsistencyForMinReprojection,
+    /// both for min reprojection
+    BothForMinReprojection,
+    /// uncertainty
+    Uncertainty,
+    /// motion map
+    MotionMap,
+    /// deformable convolutions
+    DeformableConvolutions,
+    /// deeper ResNet
+    DeeperResNet,
+    /// EfficientNet-B0 for ResNet-18
+    EfficientNetB0ForResNet18,
+    /// EfficientNet-B4 for ResNet-50
+    EfficientNetB4ForResNet50,
+}
+
+impl Change {
+    /// Its name in the paper's words, as the tables print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Change::MinReprojection => "min reprojection",
+            Change::AutoMask => "auto-mask",
+            Change::BrightnessTransform => "brightness transform",
+            Change::DwSsim => "DW-SSIM",
+            Change::BrightnessTransformAndDwSsim => "brightness transform + DW-SSIM",
+            Change::ScaledDisparityForDisparity => "scaled disparity for disparity",
+            Change::SoftplusForScaledDisparity => "softplus for scaled disparity",
+            Change::DepthConsistencyForMinReprojection => "depth consistency for min reprojection",
+            Change::BothForMinReprojection => "both for min reprojection",
+            Change::Uncertainty => "uncertainty",
+            Change::MotionMap => "motion map",
+            Change::DeformableConvolutions => "deformable convolutions",
+            Change::DeeperResNet => "deeper ResNet",
+            Change::EfficientNetB0ForResNet18 => "EfficientNet-B0 for ResNet-18",
+            Change::EfficientNetB4ForResNet50 => "EfficientNet-B4 for ResNet-50",
+        }
+    }
+}
 
 /// One ablation: `with` is `base` with one method changed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Comparison {
-    /// What changes, in the paper's words.
-    pub change: &'static str,
+    /// What changes.
+    pub change: Change,
     /// The row without it.
     pub base: &'static str,
     /// The row with it.
     pub with: &'static str,
 }
 
-const fn pair(change: &'static str, base: &'static str, with: &'static str) -> Comparison {
+const fn pair(change: Change, base: &'static str, with: &'static str) -> Comparison {
     Comparison { change, base, with }
 }
 
 /// The ablations of the paper's Tables 2 and 3, grouped by what changes.
 pub const COMPARISONS: &[Comparison] = &[
-    pair("min reprojection", "R0", "R1"),
-    pair("min reprojection", "S0", "S1"),
-    pair("min reprojection", "L0", "L1"),
-    pair("auto-mask", "R1", "R2"),
-    pair("auto-mask", "S1", "S2"),
-    pair("auto-mask", "L1", "L2"),
-    pair("auto-mask", "D0", "D1"),
-    pair("auto-mask", "C0", "C1"),
-    pair("brightness transform", "R1", "R3"),
-    pair("brightness transform", "S1", "S3"),
-    pair("brightness transform", "L1", "L3"),
-    pair("DW-SSIM", "R2", "R4"),
-    pair("DW-SSIM", "S2", "S4"),
-    pair("DW-SSIM", "L2", "L4"),
-    pair("brightness transform + DW-SSIM", "R1", "R5"),
-    pair("brightness transform + DW-SSIM", "S1", "S5"),
-    pair("brightness transform + DW-SSIM", "L1", "L5"),
-    pair("scaled disparity for disparity", "R2", "S2"),
-    pair("softplus for scaled disparity", "S2", "L2"),
-    pair("uncertainty", "M0", "M2"),
-    pair("uncertainty", "D0", "D2"),
-    pair("uncertainty", "C0", "C2"),
-    pair("motion map", "M1", "M3"),
-    pair("motion map", "M2", "M4"),
-    pair("motion map", "D1", "D3"),
-    pair("motion map", "D2", "D4"),
-    pair("motion map", "C1", "C3"),
-    pair("motion map", "C2", "C4"),
-    pair("depth consistency for min reprojection", "M0", "D0"),
-    pair("depth consistency for min reprojection", "M1", "D1"),
-    pair("depth consistency for min reprojection", "M3", "D3"),
-    pair("both for min reprojection", "M0", "C0"),
-    pair("both for min reprojection", "M1", "C1"),
-    pair("both for min reprojection", "M3", "C3"),
-    pair("deformable convolutions", "ResNet-18", "DeResNet-18"),
-    pair("deformable convolutions", "ResNet-50", "DeResNet-50"),
-    pair("deformable convolutions", "ResNet-101", "DeResNet-101"),
-    pair("deeper ResNet", "ResNet-18", "ResNet-50"),
-    pair("deeper ResNet", "ResNet-50", "ResNet-101"),
-    pair("EfficientNet-B0 for ResNet-18", "ResNet-18", "EfficientNet-B0"),
-    pair("EfficientNet-B4 for ResNet-50", "ResNet-50", "EfficientNet-B4"),
+    pair(Change::MinReprojection, "R0", "R1"),
+    pair(Change::MinReprojection, "S0", "S1"),
+    pair(Change::MinReprojection, "L0", "L1"),
+    pair(Change::AutoMask, "R1", "R2"),
+    pair(Change::AutoMask, "S1", "S2"),
+    pair(Change::AutoMask, "L1", "L2"),
+    pair(Change::AutoMask, "D0", "D1"),
+    pair(Change::AutoMask, "C0", "C1"),
+    pair(Change::BrightnessTransform, "R1", "R3"),
+    pair(Change::BrightnessTransform, "S1", "S3"),
+    pair(Change::BrightnessTransform, "L1", "L3"),
+    pair(Change::DwSsim, "R2", "R4"),
+    pair(Change::DwSsim, "S2", "S4"),
+    pair(Change::DwSsim, "L2", "L4"),
+    pair(Change::BrightnessTransformAndDwSsim, "R1", "R5"),
+    pair(Change::BrightnessTransformAndDwSsim, "S1", "S5"),
+    pair(Change::BrightnessTransformAndDwSsim, "L1", "L5"),
+    pair(Change::ScaledDisparityForDisparity, "R2", "S2"),
+    pair(Change::SoftplusForScaledDisparity, "S2", "L2"),
+    pair(Change::Uncertainty, "M0", "M2"),
+    pair(Change::Uncertainty, "D0", "D2"),
+    pair(Change::Uncertainty, "C0", "C2"),
+    pair(Change::MotionMap, "M1", "M3"),
+    pair(Change::MotionMap, "M2", "M4"),
+    pair(Change::MotionMap, "D1", "D3"),
+    pair(Change::MotionMap, "D2", "D4"),
+    pair(Change::MotionMap, "C1", "C3"),
+    pair(Change::MotionMap, "C2", "C4"),
+    pair(Change::DepthConsistencyForMinReprojection, "M0", "D0"),
+    pair(Change::DepthConsistencyForMinReprojection, "M1", "D1"),
+    pair(Change::DepthConsistencyForMinReprojection, "M3", "D3"),
+    pair(Change::BothForMinReprojection, "M0", "C0"),
+    pair(Change::BothForMinReprojection, "M1", "C1"),
+    pair(Change::BothForMinReprojection, "M3", "C3"),
+    pair(Change::DeformableConvolutions, "ResNet-18", "DeResNet-18"),
+    pair(Change::DeformableConvolutions, "ResNet-50", "DeResNet-50"),
+    pair(Change::DeformableConvolutions, "ResNet-101", "DeResNet-101"),
+    pair(Change::DeeperResNet, "ResNet-18", "ResNet-50"),
+    pair(Change::DeeperResNet, "ResNet-50", "ResNet-101"),
+    pair(Change::EfficientNetB0ForResNet18, "ResNet-18", "EfficientNet-B0"),
+    pair(Change::EfficientNetB4ForResNet50, "ResNet-50", "EfficientNet-B4"),
 ];
 
 /// The step of the paper's printed abs_rel (three decimals).
@@ -197,7 +256,7 @@ pub fn differences(results: &[RowResult]) -> Vec<crate::plots::ablations::Differ
         .map(|m| {
             let c = m.comparison;
             let ours = m.ours.filter(|_| m.caveat == Caveat::None);
-            (format!("{}: {} → {}", c.change, c.base, c.with), m.paper, ours)
+            (format!("{}: {} → {}", c.change.name(), c.base, c.with), m.paper, ours)
         })
         .collect()
 }
@@ -226,7 +285,7 @@ pub fn render(results: &[RowResult]) -> String {
         let ours_text = ours_delta.map(|d| format!("{d:+.3}")).unwrap_or_default();
         rows.push_str(&format!(
             "| {} | {} → {} | {paper:+.3} | {ours_text} | {} |\n",
-            c.change,
+            c.change.name(),
             c.base,
             c.with,
             verdict.text()

@@ -1,8 +1,8 @@
 //! The report's table of what the brightness transform, the uncertainty map and the motion
 //! map did in each row that has one ([`crate::train::components`]).
 
-use crate::train::components::ComponentActivity;
-use crate::train::run::RunDiagnostics;
+use crate::diagnostics::ComponentActivity;
+use crate::record::RunDiagnostics;
 
 fn opt(value: Option<f64>, digits: usize) -> String {
     value.map_or_else(|| "-".to_string(), |v| format!("{v:.digits$}"))

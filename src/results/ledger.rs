@@ -1,6 +1,6 @@
 //! The time the recorded runs spent: per folder of records (a group, its other seeds, its
 //! oracles, the warm-ups), summed from each finished run's `timing.json`. The campaign's wall
-//! and CPU time (issue 18) is this table's total; time is not deterministic, so nothing here
+//! and CPU time is this table's total; time is not deterministic, so nothing here
 //! is checksummed. Records of an older configuration (stale: their `config.json` is not what
 //! their row resolves to now, or for a warm-up what a row's warm-up resolves to now) are
 //! counted apart and their time is left out, so the sums are the time of the records the
@@ -8,10 +8,9 @@
 
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::record::{Expected, RunDir};
 use crate::results::records::sorted_subdirs;
-use crate::train::run::Timing;
-use crate::train::run_dir::RunDir;
 
 /// The time of the finished runs recorded in one folder of `results/`.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,24 +54,18 @@ pub fn collect(results: &Path, folders: &[String]) -> Result<Vec<FolderTime>> {
             last_invocation_seconds: 0.0,
         };
         for dir in sorted_subdirs(&results.join(folder))?.iter().map(RunDir::new) {
-            if !dir.checksums().is_file() {
+            if !dir.finished() {
                 continue;
             }
-            let current = dir.config().is_file()
-                && (crate::train::run::run_is_current(dir.path())?
-                    || crate::train::warmup::warmup_is_current(dir.path())?);
-            if !current {
+            // A row's folder is judged as a row's, a warm-up's (under `warmup/`) as a warm-up's.
+            if !dir.holds(Expected::Resolved)? {
                 time.older += 1;
                 continue;
             }
             time.finished += 1;
-            let path = dir.timing();
-            if !path.is_file() {
+            let Some(timing) = dir.read_timing()? else {
                 continue;
-            }
-            let bytes = crate::data::io::read(&path)?;
-            let timing: Timing = serde_json::from_slice(&bytes)
-                .map_err(|e| Error::parse(&path, format!("expected a run's timing: {e}")))?;
+            };
             match timing.spent {
                 Some(spent) => {
                     time.kept += 1;

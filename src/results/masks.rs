@@ -1,8 +1,8 @@
 //! The report's table of the loss's masks against the truth in each row that has one
 //! ([`crate::train::mask_truth`]).
 
-use crate::train::mask_truth::MaskTruth;
-use crate::train::run::RunDiagnostics;
+use crate::diagnostics::MaskTruth;
+use crate::record::RunDiagnostics;
 
 fn percent(value: Option<f64>) -> String {
     value.map_or_else(|| "-".to_string(), |v| format!("{:.0}%", 100.0 * v))

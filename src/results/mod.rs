@@ -1,12 +1,15 @@
 //! What the runs found, kept and shown: the committed records of every run (`results/`), the
 //! report that renders them beside the paper's numbers into REPRODUCING.md, and the paper's
 //! ablations as pairs of rows. Nothing here trains; it reads run folders
-//! ([`crate::train::run_dir::RunDir`]) and records.
+//! and records through [`crate::record`].
 //!
 //! | module | what |
 //! |---|---|
 //! | [`records`] | `results/<group>/<row>/`: the committed small files of each run |
 //! | [`report`] | result tables and figures in REPRODUCING.md and `docs/` |
+//! | [`rows`] | every row's result as its record holds it |
+//! | [`section`] | one report section: its data collected once, its markdown |
+//! | [`figures`] | the figures of a section: names, captions, drawing |
 //! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
 //! | [`components`] | whether the brightness transform, the uncertainty map and the motion map act |
 //! | [`ledger`] | the wall and CPU time the recorded runs spent |
@@ -18,11 +21,14 @@
 
 pub mod comparisons;
 pub mod components;
+pub mod figures;
 pub mod ledger;
 pub mod masks;
 pub mod preregistration;
 pub mod records;
 pub mod report;
+pub mod rows;
+pub mod section;
 pub mod truth;
 pub mod verdicts;
 pub mod warmups;

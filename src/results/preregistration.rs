@@ -1,4 +1,4 @@
-//! The pre-registered comparisons (issue 17, item 6): the subset of the paper's ablations
+//! The pre-registered comparisons: the subset of the paper's ablations
 //! that the budget allows to run with several seeds, fixed in a committed file
 //! (`fixtures/preregistration.json`) before the runs, with the protocol's parameters, and
 //! decided by [`crate::protocol::decide`] from the records of every seed.
@@ -9,9 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::protocol::{Decision, PairedComparison, Params, decide};
+use crate::record::RunGroup;
 use crate::results::comparisons::{COMPARISONS, Comparison};
-use crate::results::report::{RowResult, collect};
-use crate::train::config::{TrainConfig, TrainProfile, group_name};
+use crate::results::rows::{RowResult, collect};
+use crate::train::config::TrainProfile;
 
 /// The committed pre-registration, embedded so that the binary decides what was registered.
 pub const PREREGISTRATION: &str = include_str!("../../fixtures/preregistration.json");
@@ -109,8 +110,12 @@ impl Preregistration {
 
     /// The group of `seed`'s runs.
     pub fn group(&self, seed: u64) -> String {
-        let standard = TrainConfig::resolve_steps(self.profile);
-        group_name(self.profile, self.steps.filter(|&s| s != standard), seed)
+        self.run_group(seed).to_string()
+    }
+
+    /// The group of `seed`'s runs, as a type.
+    pub fn run_group(&self, seed: u64) -> RunGroup {
+        RunGroup::of(self.profile, self.steps, seed)
     }
 }
 
@@ -157,7 +162,7 @@ pub fn paired_comparison(
         }
     }
     let paired = PairedComparison::new(
-        format!("{}: {} -> {}", comparison.change, pair.base, pair.with),
+        format!("{}: {} -> {}", comparison.change.name(), pair.base, pair.with),
         paper_difference,
         differences,
     );

@@ -19,8 +19,7 @@ use std::path::{Path, PathBuf};
 
 use crate::data::io::{create_dir_all, read, write_atomic};
 use crate::error::{Error, Result};
-use crate::train::run::{RunChecksums, run_is_current};
-use crate::train::run_dir::RunDir;
+use crate::record::{Expected, RunChecksums, RunDir};
 
 /// What recording one run folder did.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -55,8 +54,7 @@ fn shared_run(dir: &Path) -> Option<(String, String)> {
 }
 
 fn checksums_of(dir: &Path) -> Option<RunChecksums> {
-    let bytes = read(&RunDir::new(dir).checksums()).ok()?;
-    serde_json::from_slice::<RunChecksums>(&bytes).ok()
+    RunDir::new(dir).read_checksums().ok()
 }
 
 fn weights_of(dir: &Path) -> Option<String> {
@@ -71,10 +69,7 @@ fn other_cpu(run: &Path, record: &Path) -> Option<(String, String)> {
 
 /// The step of the last point of the learning curve recorded in `record`, if it has one.
 fn last_curve_step(record: &Path) -> Option<u64> {
-    let path = RunDir::new(record).curve();
-    let text = crate::data::io::read_text(&path).ok()?;
-    let points = crate::train::curve::parse_curve_csv(&path, &text).ok()?;
-    points.last().map(|p| p.step)
+    RunDir::new(record).read_curve().ok()?.last().map(|p| p.step)
 }
 
 /// The folders directly in `root`, sorted by name (none when `root` does not exist).
@@ -144,9 +139,9 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
     let mut changes = Vec::new();
     let mut folders = Vec::new();
     for dir in sorted_subdirs(&runs.join(group))? {
-        if dir.file_name().is_some_and(|n| n == "warmup") {
+        if dir.file_name().is_some_and(|n| n == RunDir::WARMUPS) {
             for warmup in sorted_subdirs(&dir)? {
-                folders.push((warmup.clone(), results.join(group).join("warmup"), true));
+                folders.push((warmup.clone(), results.join(group).join(RunDir::WARMUPS), true));
             }
         } else {
             folders.push((dir, results.join(group), false));
@@ -161,7 +156,7 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
         let record = parent.join(dir.file_name().expect("a folder"));
         if let Some((row, run)) = shared_run(&dir).filter(|_| !warmup) {
             changes.push(RecordChange::SharedRun(dir, row, run));
-        } else if !warmup && !run_is_current(&dir)? {
+        } else if !warmup && !run.holds(Expected::Resolved)? {
             changes.push(RecordChange::Stale(dir));
         } else if let Some((was, now)) = other_cpu(&dir, &record) {
             changes.push(RecordChange::OtherCpu(dir, record, was, now));
@@ -218,32 +213,4 @@ impl std::fmt::Display for RecordChange {
             ),
         }
     }
-}
-
-/// `(step, total)` of every line of a run's `loss.csv` (`step,learning_rate,total,...`).
-///
-/// # Errors
-/// An unreadable file, or a line whose step or total does not parse (named with its line).
-pub fn loss_totals(path: &Path) -> Result<Vec<(u64, f64)>> {
-    let text = crate::data::io::read_text(path)?;
-    text.lines()
-        .enumerate()
-        .skip(1)
-        .filter(|(_, line)| !line.trim().is_empty())
-        .map(|(i, line)| {
-            let mut fields = line.split(',');
-            let step = fields.next().and_then(|f| f.parse::<u64>().ok());
-            let total = fields.nth(1).and_then(|f| f.parse::<f64>().ok());
-            match (step, total) {
-                (Some(step), Some(total)) => Ok((step, total)),
-                _ => Err(Error::parse(
-                    path,
-                    format!(
-                        "line {}: expected `step,learning_rate,total,...`, found {line:?}",
-                        i + 1
-                    ),
-                )),
-            }
-        })
-        .collect()
 }

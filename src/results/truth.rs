@@ -1,19 +1,15 @@
-//! The parts of the report that go beyond the paper's metrics (issue 17): where each row's
+//! The parts of the report that go beyond the paper's metrics: where each row's
 //! depth lies against its representation's bounds (`diagnostics.json`) and the learning
 //! curves (`curve.csv`), read from the records in `results/<group>/<row>/`.
 
 use std::path::Path;
 
-use crate::data::io::read_json;
 use crate::diagnostics::RegionErrors;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::ops::metrics::DepthErrors;
-use crate::results::report::RowResult;
-use crate::train::config::{TrainingSignal, signal_suffix};
-use crate::train::curve::{CurvePoint, parse_curve_csv};
-use crate::train::evaluate::RunMetrics;
-use crate::train::run::RunDiagnostics;
-use crate::train::run_dir::RunDir;
+use crate::record::{CurvePoint, Expected, RunDiagnostics, RunDir, RunGroup, RunMetrics, RunState};
+use crate::results::rows::RowResult;
+use crate::train::config::TrainingSignal;
 
 /// The diagnostics of every finished row that has them, in table order, each under its table
 /// row's id (M1's are those of L2's record, [`crate::experiment::TableRow::run_id`]).
@@ -27,11 +23,8 @@ pub fn collect_diagnostics(
 ) -> Result<Vec<RunDiagnostics>> {
     let mut out = Vec::new();
     for r in results.iter().filter(|r| r.run.is_some()) {
-        let path = RunDir::new(results_dir.join(group).join(r.row.run_id())).diagnostics();
-        if path.is_file() {
-            let bytes = crate::data::io::read(&path)?;
-            let mut diagnostics: RunDiagnostics =
-                serde_json::from_slice(&bytes).map_err(|e| Error::parse(&path, e.to_string()))?;
+        let run = RunDir::new(results_dir.join(group).join(r.row.run_id()));
+        if let Some(mut diagnostics) = run.read_diagnostics()? {
             diagnostics.row = r.row.id.clone();
             out.push(diagnostics);
         }
@@ -60,10 +53,9 @@ pub fn collect_curves(
             *label = format!("{label} = {}", r.row.id);
             continue;
         }
-        let path = RunDir::new(results_dir.join(group).join(run)).curve();
-        if path.is_file() {
-            let text = crate::data::io::read_text(&path)?;
-            out.push((run.to_string(), r.row.id.clone(), parse_curve_csv(&path, &text)?));
+        let dir = RunDir::new(results_dir.join(group).join(run));
+        if dir.curve().is_file() {
+            out.push((run.to_string(), r.row.id.clone(), dir.read_curve()?));
         }
     }
     Ok(out.into_iter().map(|(_, label, points)| (label, points)).collect())
@@ -185,23 +177,21 @@ pub struct OracleRun {
 /// marked stale when it is of an older configuration.
 ///
 /// # Errors
-/// A finished oracle run whose `metrics.json` or `diagnostics.json` does not parse.
+/// A `group` that is not a group's folder name, or a finished oracle run whose
+/// `metrics.json` or `diagnostics.json` does not parse.
 pub fn collect_oracles(results_dir: &Path, group: &str) -> Result<Vec<OracleRun>> {
+    let group: RunGroup = group.parse()?;
     let mut out = Vec::new();
     for signal in [TrainingSignal::ExactPoses, TrainingSignal::SupervisedDepth] {
-        let dir = results_dir.join(format!("{group}{}", signal_suffix(signal)));
+        let dir = results_dir.join(group.with_signal(signal).to_string());
         for run in crate::results::records::sorted_subdirs(&dir)? {
             let run = RunDir::new(run);
-            if !run.checksums().is_file() {
+            if !run.finished() {
                 continue;
             }
-            let stale = run.state()? == crate::train::run_dir::RunState::Stale;
-            let metrics: RunMetrics = read_json(&run.metrics())?;
-            let diagnostics = if run.diagnostics().is_file() {
-                Some(read_json(&run.diagnostics())?)
-            } else {
-                None
-            };
+            let stale = run.state(Expected::Resolved)? == RunState::Stale;
+            let metrics = run.read_metrics()?;
+            let diagnostics = run.read_diagnostics()?;
             out.push(OracleRun { signal, row: metrics.row.clone(), metrics, diagnostics, stale });
         }
     }
@@ -231,11 +221,11 @@ pub fn with_borrowed_exact_poses(own: Vec<OracleRun>, others: Vec<OracleRun>) ->
 pub fn borrowed_oracle_groups(
     oracles: &[OracleRun],
     own_seed: u64,
-    group_of: impl Fn(u64) -> String,
+    group_of: impl Fn(u64) -> RunGroup,
 ) -> Vec<String> {
     let mut folders: Vec<String> = Vec::new();
     for o in oracles.iter().filter(|o| o.metrics.seed != own_seed) {
-        let folder = format!("{}{}", group_of(o.metrics.seed), signal_suffix(o.signal));
+        let folder = group_of(o.metrics.seed).with_signal(o.signal).to_string();
         if !folders.contains(&folder) {
             folders.push(folder);
         }

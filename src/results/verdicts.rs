@@ -1,4 +1,4 @@
-//! The verdict table (issue 18, item 3): for each claim of the paper, its pre-registered
+//! The verdict table: for each claim of the paper, its pre-registered
 //! comparisons with the paper's difference, ours with its interval and the protocol's
 //! verdict, beside the truth diagnostic that can explain a disagreement: the same paired
 //! difference of abs_rel on the pixels where the switched method is meant to act (moving
@@ -10,11 +10,11 @@ use std::path::Path;
 
 use crate::diagnostics::RegionErrors;
 use crate::error::Result;
-use crate::results::comparisons::COMPARISONS;
+use crate::record::RunDiagnostics;
+use crate::results::comparisons::{COMPARISONS, Change};
 use crate::results::preregistration::{Preregistration, RegisteredOutcome, not_decided};
-use crate::results::report::collect;
+use crate::results::rows::collect;
 use crate::results::truth::collect_diagnostics;
-use crate::train::run::RunDiagnostics;
 
 /// The paper's five groups of methods (its Sec. 3), each a claim that this data can test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -42,25 +42,24 @@ impl Claim {
         Claim::Architecture,
     ];
 
-    /// The claim of one of [`COMPARISONS`]' changes; `None` for a name that is none of them.
-    pub fn of(change: &str) -> Option<Claim> {
-        Some(match change {
-            "scaled disparity for disparity" | "softplus for scaled disparity" => {
+    /// The claim a change of [`COMPARISONS`] tests.
+    pub fn of(change: Change) -> Claim {
+        match change {
+            Change::ScaledDisparityForDisparity | Change::SoftplusForScaledDisparity => {
                 Claim::Representation
             }
-            "brightness transform" | "DW-SSIM" | "brightness transform + DW-SSIM" => {
+            Change::BrightnessTransform | Change::DwSsim | Change::BrightnessTransformAndDwSsim => {
                 Claim::Illumination
             }
-            "min reprojection"
-            | "depth consistency for min reprojection"
-            | "both for min reprojection" => Claim::Occlusion,
-            "auto-mask" | "uncertainty" | "motion map" => Claim::DynamicObjects,
-            "deformable convolutions"
-            | "deeper ResNet"
-            | "EfficientNet-B0 for ResNet-18"
-            | "EfficientNet-B4 for ResNet-50" => Claim::Architecture,
-            _ => return None,
-        })
+            Change::MinReprojection
+            | Change::DepthConsistencyForMinReprojection
+            | Change::BothForMinReprojection => Claim::Occlusion,
+            Change::AutoMask | Change::Uncertainty | Change::MotionMap => Claim::DynamicObjects,
+            Change::DeformableConvolutions
+            | Change::DeeperResNet
+            | Change::EfficientNetB0ForResNet18
+            | Change::EfficientNetB4ForResNet50 => Claim::Architecture,
+        }
     }
 
     /// Its name in the table.
@@ -87,7 +86,7 @@ impl Claim {
 }
 
 /// A split of the test pixels that the synthetic data's truth gives
-/// ([`crate::train::reference::TruthRegions`]).
+/// ([`crate::diagnostics::TruthRegions`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TruthRegion {
     /// The moving objects' pixels against the static ones.
@@ -280,7 +279,7 @@ pub fn render(
         .filter_map(|(pair, o)| {
             let change =
                 COMPARISONS.iter().find(|c| c.base == pair.base && c.with == pair.with)?.change;
-            Some((Claim::of(change)?, o, pair.base.as_str(), pair.with.as_str()))
+            Some((Claim::of(change), o, pair.base.as_str(), pair.with.as_str()))
         })
         .collect();
     for claim in Claim::ALL {

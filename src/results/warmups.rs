@@ -4,14 +4,11 @@
 
 use std::path::Path;
 
-use crate::data::io::read_json;
 use crate::error::Result;
+use crate::record::{Expected, RunChecksums, RunDir, RunMetrics};
 use crate::results::records::sorted_subdirs;
 use crate::train::config::TrainConfig;
-use crate::train::evaluate::RunMetrics;
-use crate::train::run::RunChecksums;
-use crate::train::run_dir::{RunDir, RunState};
-use crate::train::warmup::{warmup_config, warmup_dir};
+use crate::train::warmup_config::{warmup_config, warmup_dir};
 
 /// A finished warm-up ([`crate::train::warmup`]) of the profile.
 #[derive(Debug, Clone)]
@@ -34,15 +31,15 @@ pub struct WarmupResult {
 /// # Errors
 /// A finished warm-up whose files do not parse, or an unreadable folder.
 pub fn collect_warmups(results: &Path, profile: &str) -> Result<Vec<WarmupResult>> {
-    sorted_subdirs(&results.join(profile).join("warmup"))?
+    sorted_subdirs(&results.join(profile).join(RunDir::WARMUPS))?
         .iter()
         .map(RunDir::new)
-        .filter(|dir| dir.checksums().is_file())
+        .filter(RunDir::finished)
         .map(|dir| {
             Ok(WarmupResult {
-                name: dir.path().file_name().expect("a folder").to_string_lossy().into_owned(),
-                metrics: read_json(&dir.metrics())?,
-                checksums: RunChecksums::read(&dir.checksums())?,
+                name: dir.name(),
+                metrics: dir.read_metrics()?,
+                checksums: dir.read_checksums()?,
                 started: Vec::new(),
             })
         })
@@ -79,11 +76,11 @@ pub fn with_starters(
     for group in groups {
         for dir in sorted_subdirs(&results.join(group))? {
             let run = RunDir::new(&dir);
-            if dir.file_name().is_some_and(|n| n == "warmup") || run.state()? != RunState::Finished
-            {
+            let finished = run.finished() && run.holds(Expected::Resolved)?;
+            if run.name() == RunDir::WARMUPS || !finished {
                 continue;
             }
-            let config: TrainConfig = read_json(&run.config())?;
+            let config: TrainConfig = run.read_config()?;
             let Some(name) = warmup_name(&config)? else { continue };
             let Some(warmup) = warmups.iter_mut().find(|w| w.name == name) else { continue };
             let folder = dir.file_name().expect("a folder").to_string_lossy().into_owned();

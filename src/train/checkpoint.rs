@@ -15,28 +15,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::io::write_atomic;
 use crate::error::{Error, Result};
+use crate::record::LossRow;
 use crate::train::config::TrainConfig;
 use crate::train::model::Model;
 use crate::train::spent::Spent;
 
-/// One row of the loss curve.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LossRow {
-    /// 0-based optimiser step.
-    pub step: u64,
-    /// Learning rate used.
-    pub learning_rate: f64,
-    /// The loss.
-    pub total: f64,
-    /// The terms, in [`crate::train::loss::LossTerms::names`] order.
-    pub terms: Vec<f64>,
-}
-
 /// The run state stored with a checkpoint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RunState {
+pub struct TrainingState {
     /// The next step to run.
     pub next_step: u64,
     /// Loss rows of steps `0..next_step`.
@@ -64,7 +51,7 @@ pub fn save(
     run_dir: &Path,
     model: &Model,
     optim: &ModuleOptimizer,
-    state: &RunState,
+    state: &TrainingState,
 ) -> Result<()> {
     let partial = run_dir.join("checkpoint.partial");
     if partial.exists() {
@@ -113,7 +100,7 @@ pub fn load(
     config: &TrainConfig,
     optim: ModuleOptimizer,
     device: &Device,
-) -> Result<(Model, ModuleOptimizer, RunState)> {
+) -> Result<(Model, ModuleOptimizer, TrainingState)> {
     let model_path = dir.join("model.bpk");
     let model = Model::new(config, device).try_load_file(&model_path).map_err(|e| {
         Error::invalid(
@@ -127,7 +114,7 @@ pub fn load(
     })?;
     let state_path = dir.join("state.json");
     let bytes = crate::data::io::read(&state_path)?;
-    let state: RunState = serde_json::from_slice(&bytes)
+    let state: TrainingState = serde_json::from_slice(&bytes)
         .map_err(|e| Error::parse(&state_path, format!("expected a run state: {e}")))?;
     if state.next_step > config.steps {
         return Err(Error::invalid(

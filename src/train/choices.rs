@@ -2,9 +2,10 @@
 //! the training signal (an oracle), the input size, ImageNet weights, the image format and
 //! the device.
 //! [`RunChoices::apply`] is the one place they enter a [`TrainConfig`]; `reproduce` applies
-//! the command line's, and [`crate::train::run::run_is_current`] the ones a stored
-//! `config.json` holds, so that a run is current exactly when this code resolves its row with
-//! its choices to the same file.
+//! the command line's, and the record layer's judgment of a row's folder
+//! ([`crate::record::Expected::Resolved`]) the ones a stored `config.json` holds, so that a run
+//! is current exactly when this code resolves its row with its choices to the same
+//! configuration.
 
 use crate::backend::ComputeDevice;
 use crate::data::layout::ImageFormat;

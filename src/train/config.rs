@@ -10,6 +10,7 @@ use crate::data::profile::{DEFAULT_SEED, Profile};
 use crate::error::{Error, Result};
 use crate::experiment::{DepthEncoder, Representation, TableRow};
 use crate::nn::{EncoderConfig, EncoderKind};
+use crate::record::{GroupStart, RunGroup};
 use crate::train::config_file::ConfigFile;
 use crate::train::plan::{LossConstants, LossPlan, MotionTerm};
 
@@ -119,8 +120,8 @@ pub struct UncertaintyConfig {
 }
 
 /// What a run learns from: the paper's self-supervision, or an oracle that replaces part of
-/// it with the synthetic data's exact truth (the reference points of issue 17,
-/// [`crate::train::supervision`]).
+/// it with the synthetic data's exact truth (the harness's reference
+/// points, [`crate::train::supervision`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TrainingSignal {
@@ -266,36 +267,12 @@ pub struct TrainConfig {
     pub device: ComputeDevice,
 }
 
-/// The folder of a group of runs under `runs/` and `results/`: the profile's name, with
-/// `-<N>steps` when the number of steps is not the profile's and `-seed<N>` when the seed is
-/// not [`DEFAULT_RUN_SEED`], so that runs of other steps or seeds never share a folder (or
-/// replace each other) with the profile's (`mini`, `mini-500steps`, `mini-seed7`,
-/// `mini-500steps-seed7`).
-pub fn group_name(profile: TrainProfile, steps: Option<u64>, seed: u64) -> String {
-    let mut name = profile.name().to_string();
-    if let Some(steps) = steps {
-        name += &format!("-{steps}steps");
-    }
-    if seed != DEFAULT_RUN_SEED {
-        name += &format!("-seed{seed}");
-    }
-    name
-}
-
 /// `-<name>` of a GPU backend, nothing for the CPU: the suffix of a run's group before an
 /// oracle's.
 pub fn device_suffix(device: ComputeDevice) -> String {
     match device {
         ComputeDevice::Cpu => String::new(),
         gpu => format!("-{}", gpu.name()),
-    }
-}
-
-/// `-<name>` of an oracle signal, nothing for self-supervision: the suffix of its group.
-pub fn signal_suffix(signal: TrainingSignal) -> String {
-    match signal {
-        TrainingSignal::SelfSupervised => String::new(),
-        other => format!("-{}", other.name()),
     }
 }
 
@@ -427,30 +404,21 @@ impl TrainConfig {
         self
     }
 
-    /// The folder under `runs/` (and `results/`) of this run: see [`group_name`], with
-    /// `-exact-poses` or `-supervised` for an oracle.
-    /// A run of another resolution or batch size than the profile's adds `-<W>x<H>` or
-    /// `-b<N>`, and one that starts from ImageNet weights `-pretrained`, before the oracle's
-    /// suffix (`full-pretrained`, `full-128x64-b2-pretrained`); one on a GPU backend adds
-    /// `-<device>` before it (`full-cuda`, `full-cuda-supervised`), so that its runs never mix
-    /// with the CPU's.
-    pub fn run_group(&self) -> String {
-        let standard = TrainConfig::resolve_steps(self.profile);
-        let mut group =
-            group_name(self.profile, Some(self.steps).filter(|&s| s != standard), self.seed);
+    /// The group under `runs/` (and `results/`) of this run ([`RunGroup`]): its profile, steps
+    /// and seed, another resolution or batch size than the profile's, ImageNet weights, a GPU
+    /// backend and an oracle's signal, so that such runs never mix with the profile's.
+    pub fn run_group(&self) -> RunGroup {
         let (resolution, batch_size) = TrainConfig::profile_input(self.profile);
-        if self.resolution != resolution {
-            group += &format!("-{}x{}", self.resolution.0, self.resolution.1);
+        let pretrained = matches!(self.encoder_init, EncoderInit::Pretrained(_))
+            || matches!(self.pose_init, PoseInit::Pretrained(_));
+        RunGroup {
+            resolution: Some(self.resolution).filter(|&r| r != resolution),
+            batch_size: Some(self.batch_size).filter(|&b| b != batch_size),
+            start: if pretrained { GroupStart::Pretrained } else { GroupStart::Profile },
+            device: self.device,
+            signal: self.signal,
+            ..RunGroup::of(self.profile, Some(self.steps), self.seed)
         }
-        if self.batch_size != batch_size {
-            group += &format!("-b{}", self.batch_size);
-        }
-        if matches!(self.encoder_init, EncoderInit::Pretrained(_))
-            || matches!(self.pose_init, PoseInit::Pretrained(_))
-        {
-            group += "-pretrained";
-        }
-        group + &device_suffix(self.device) + &signal_suffix(self.signal)
     }
 
     /// The training resolution `(width, height)` and batch size of `profile`: smoke 64x64
@@ -515,7 +483,7 @@ pub const MINI_SIGMA_OFFSET: f64 = 0.01;
 /// 0.0002 against the truth's 0.0063 (DIFFERENCE(brightness-range-mini)).
 pub const MINI_BRIGHTNESS_SCALE: f64 = 0.1;
 
-/// Optimiser steps of the mini profile: what the time budget of issue 6 allows (Table 2's
+/// Optimiser steps of the mini profile: what a time budget of 4 hours allows (Table 2's
 /// 33 rows in 4 hours on 2 cores at about 4 s per step, after the shared warm-up;
 /// `docs/notes.md`, "Where a step's time goes", shows where a step's time goes).
 pub const MINI_STEPS: u64 = 100;

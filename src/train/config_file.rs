@@ -1,8 +1,8 @@
 //! The `config.json` format of a run: the resolved [`TrainConfig`] as the paper's switches
 //! (`settings`), the network heads and every constant of the loss (`loss`). This layout is
-//! what every committed record holds, and [`crate::train::run::run_is_current`] compares it
-//! byte for byte; the in-memory form keeps only the [`LossPlan`], and reading a file checks
-//! that its switches, heads and constants agree with each other.
+//! what every committed record holds, and the record layer ([`crate::record::state`]) compares
+//! it parsed, against what this code resolves; the in-memory form keeps only the [`LossPlan`],
+//! and reading a file checks that its switches, heads and constants agree with each other.
 
 use serde::{Deserialize, Serialize};
 

@@ -5,7 +5,6 @@
 use std::path::Path;
 
 use burn::tensor::{Device, Tensor};
-use serde::{Deserialize, Serialize};
 
 use crate::data::kitti_format::encode_rgb_png;
 use crate::data::loader::{AugmentMode, FrameSet, GroundTruthSource, KittiDataset, LoaderOptions};
@@ -16,37 +15,10 @@ use crate::determinism::checksum_f32;
 use crate::error::Result;
 use crate::eval::{EvalConfig, evaluate};
 use crate::host::HostTensor;
-use crate::ops::metrics::DepthErrors;
+use crate::record::RunMetrics;
 use crate::train::config::TrainConfig;
 use crate::train::model::Model;
 use crate::train::step::representation_depth;
-
-/// What `metrics.json` holds (deterministic: no times, no paths).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunMetrics {
-    /// The row id.
-    pub row: String,
-    /// The profile name.
-    pub profile: String,
-    /// The run seed.
-    pub seed: u64,
-    /// Optimiser steps trained.
-    pub steps: u64,
-    /// Test images evaluated.
-    pub test_images: usize,
-    /// The seven metrics (mean over test images).
-    pub metrics: DepthErrors,
-    /// Median of the per-image scale ratios (paper Fig. 4).
-    pub ratio_median: f32,
-    /// Std of ratio / median.
-    pub ratio_std: f32,
-    /// Per-image scale ratios.
-    pub ratios: Vec<f32>,
-    /// The constant-depth baseline on the same images (a constant prediction, which median
-    /// scaling turns into each image's median ground truth).
-    pub constant_depth_baseline: DepthErrors,
-}
 
 /// Test-set predictions as disparity maps `[H, W]` at the training resolution.
 pub struct Predictions {

@@ -1,4 +1,4 @@
-//! The loss's masks against the renderer's truth (issue 17, item 7), measured after training
+//! The loss's masks against the renderer's truth, measured after training
 //! on the test drives' triplets at the finest scale, in validation mode, without tie noise:
 //!
 //! - **Auto-masking** (AM rows): the share of target pixels it removes (the un-warped
@@ -20,14 +20,16 @@
 use std::path::Path;
 
 use burn::tensor::{Device, Tensor};
-use serde::{Deserialize, Serialize};
 
 use crate::data::drive_files::read_poses;
 use crate::data::kitti_format::read_depth_png;
 use crate::data::layout::{dense_depth_path, moving_mask_path};
 use crate::data::loader::{AugmentMode, KittiDataset};
 use crate::data::split_files::SplitFiles;
-use crate::diagnostics::masks::{AutoMaskTally, Tally, rejection_agreement, source_choice};
+use crate::diagnostics::masks::{
+    AutoMaskRemoval, AutoMaskTally, MaskTruth, SourceChoice, Tally, rejection_agreement,
+    source_choice,
+};
 use crate::diagnostics::occlusion::{FrameDepth, Visibility, target_to_source, true_visibility};
 use crate::diagnostics::{FrameClass, MaskAgreement, frame_class};
 use crate::error::Result;
@@ -40,49 +42,6 @@ use crate::train::loss::{
 use crate::train::model::Model;
 use crate::train::plan::{AutoMasking, OcclusionHandling};
 use crate::train::step::{Oracle, StepFrames, forward};
-
-/// The masks of a row against the truth (absent: the row has no such mask).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MaskTruth {
-    /// What auto-masking removes.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub auto_mask: Option<AutoMaskRemoval>,
-    /// Which source the minimum picks where only one sees the point.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min_reprojection: Option<SourceChoice>,
-    /// The rejected sources against the hidden ones (predicted: rejected; true: hidden).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub depth_consistency: Option<MaskAgreement>,
-}
-
-/// Share of target pixels auto-masking removes, per truth class (`None`: no such pixel).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AutoMaskRemoval {
-    /// Moving-object pixels measured.
-    pub moving_pixels: u64,
-    /// The share of them removed.
-    pub moving_removed: Option<f64>,
-    /// Pixels (not moving) of frames where the camera stands still.
-    pub still_frame_pixels: u64,
-    /// The share of them removed.
-    pub still_frame_removed: Option<f64>,
-    /// The other pixels: the static scene from a moving camera.
-    pub other_pixels: u64,
-    /// The share of them removed.
-    pub other_removed: Option<f64>,
-}
-
-/// The minimum's choice where exactly one source sees the point.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SourceChoice {
-    /// Pixels that one source sees and the other has occluded or out of view.
-    pub pixels: u64,
-    /// The share of them where the minimum picks the source that sees the point.
-    pub picks_visible: Option<f64>,
-}
 
 /// The truth of one target image at the training resolution: each source's visibility and
 /// the target's moving mask and frame class; `None` when the data has no such truth (real
@@ -189,7 +148,7 @@ pub fn mask_truth(
     }
     let (width, height) = config.resolution;
     let size = (width as usize, height as usize);
-    let triplets = crate::train::run::triplets(config, root, &splits.test)?;
+    let triplets = crate::train::batches::triplets(config, root, &splits.test)?;
     let mut removal = AutoMaskTally::default();
     let mut choice = Tally::default();
     let mut agreement: Option<MaskAgreement> = None;

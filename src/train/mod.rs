@@ -14,11 +14,13 @@
 //! | [`step`] | every network call of a step: the predictions the loss reads |
 //! | [`loss`] | the loss of a step, one function per axis, composed from [`crate::ops`] |
 //! | [`data`] | the run's data directory: generated, manifest-checked |
+//! | [`batches`] | a split as frame triplets; a training step's batch and oracle |
 //! | [`checkpoint`] | model, Adam state and run state; resume |
-//! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` |
+//! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` (through [`crate::record`]) |
+//! | [`run_folder`] | a run's folder before its first step: refusals, replacement, resume |
 //! | [`spent`] | the wall and CPU time a run spends, kept across resumes |
-//! | [`run_dir`] | a run folder's file names and its state (empty, unfinished, finished, diverged, stale) |
 //! | [`supervision`] | what a run learns from: self-supervision or an oracle (exact poses, true depth) |
+//! | [`warmup_config`] | the shared warm-up's configuration and folder |
 //! | [`warmup`] | the shared warm-up the mini rows start their pose nets and depth encoders from |
 //! | [`reference`] | reference points without training: the layout prior |
 //! | [`components`] | whether the brightness transform, the uncertainty map and the motion map act |
@@ -36,6 +38,7 @@
 //! time, thread count or hash order; every reduction over a large tensor goes dimension by
 //! dimension (see `docs/burn-notes.md`).
 
+pub mod batches;
 pub mod checkpoint;
 pub mod choices;
 pub mod components;
@@ -56,12 +59,13 @@ pub mod reference;
 pub mod reproduce;
 pub mod rows;
 pub mod run;
-pub mod run_dir;
+pub mod run_folder;
 pub mod spent;
 pub mod step;
 pub mod supervision;
 pub mod warmup;
+pub mod warmup_config;
 
 pub use config::{TrainConfig, TrainProfile};
 pub use prerequisites::run_row;
-pub use run::{LearningCurve, RunChecksums, RunOptions, RunStatus};
+pub use run::{LearningCurve, RunOptions, RunStatus};

@@ -1,7 +1,7 @@
 //! What a row's run needs before its first step, planned explicitly, and [`run_row`]: the
 //! prerequisites first, then the row.
 //!
-//! Today there is one kind, the shared warm-up of the pose net and the depth encoder
+//! There is one kind, the shared warm-up of the pose net and the depth encoder
 //! ([`crate::train::warmup`], DIFFERENCE(pose-warmup), DIFFERENCE(encoder-warmup)). [`prerequisites`] lists what a configuration needs;
 //! [`prepare`] trains (or resumes, or reuses) each and returns the row's
 //! [`StartingPoint`]; the trainer ([`run_row_in`]) then starts from it and never trains
@@ -16,47 +16,43 @@ use std::path::{Path, PathBuf};
 
 use crate::data::io::build_once;
 use crate::error::{Error, Result};
+use crate::record::RunDir;
 use crate::train::config::TrainConfig;
-use crate::train::run::{
-    Checkpoints, LearningCurve, RunOptions, RunStatus, check_run_dir, run_dir, run_row_in,
-};
-use crate::train::run_dir::RunDir;
-use crate::train::warmup::{FinishedWarmup, StartingPoint, warmup_config, warmup_dir};
+use crate::train::run::{Checkpoints, LearningCurve, RunOptions, RunStatus, run_dir, run_row_in};
+use crate::train::run_folder::check_run_dir;
+use crate::train::warmup::{FinishedWarmup, StartingPoint};
+use crate::train::warmup_config::{warmup_config, warmup_dir};
 
-/// A run another run starts from.
+/// A run another run starts from: the shared warm-up (pose net and depth encoder), `config`
+/// trained from scratch into `dir`. The warm-up is the one kind there is; a second kind would
+/// make this an enum.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Prerequisite {
-    /// The shared warm-up (pose net and depth encoder): `config` trained from scratch into
-    /// `dir`.
-    WarmUp {
-        /// The warm-up's configuration ([`warmup_config`]).
-        config: TrainConfig,
-        /// Its folder ([`warmup_dir`]).
-        dir: PathBuf,
-    },
+pub struct Prerequisite {
+    /// The warm-up's configuration ([`warmup_config`]).
+    pub config: TrainConfig,
+    /// Its folder ([`warmup_dir`]).
+    pub dir: PathBuf,
 }
 
 impl Prerequisite {
-    /// Whether it has finished (its `checksums.json` exists; [`prepare`] checks it).
+    /// Whether it has finished ([`RunDir::finished`]; [`prepare`] checks its configuration
+    /// and weights).
     pub fn finished(&self) -> bool {
-        match self {
-            Prerequisite::WarmUp { dir, .. } => RunDir::new(dir).checksums().is_file(),
-        }
+        RunDir::new(&self.dir).finished()
     }
 
     /// One line for the progress output.
     pub fn describe(&self) -> String {
-        match self {
-            Prerequisite::WarmUp { config, dir } => format!(
-                "warm-up: row {} with the {} depth encoder for {} steps from scratch, shared by every {} row of seed {} that has this encoder ({})",
-                config.row,
-                config.encoder.name(),
-                config.steps,
-                config.profile.name(),
-                config.seed,
-                dir.display()
-            ),
-        }
+        let Prerequisite { config, dir } = self;
+        format!(
+            "warm-up: row {} with the {} depth encoder for {} steps from scratch, shared by every {} row of seed {} that has this encoder ({})",
+            config.row,
+            config.encoder.name(),
+            config.steps,
+            config.profile.name(),
+            config.seed,
+            dir.display()
+        )
     }
 }
 
@@ -68,7 +64,7 @@ pub fn prerequisites(config: &TrainConfig, runs_dir: &Path) -> Result<Vec<Prereq
     Ok(warmup_config(config)?
         .map(|warmup| {
             let dir = warmup_dir(runs_dir, &warmup);
-            Prerequisite::WarmUp { config: warmup, dir }
+            Prerequisite { config: warmup, dir }
         })
         .into_iter()
         .collect())
@@ -83,21 +79,18 @@ pub fn prerequisites(config: &TrainConfig, runs_dir: &Path) -> Result<Vec<Prereq
 pub fn prepare(config: &TrainConfig, options: &RunOptions) -> Result<StartingPoint> {
     let mut start = StartingPoint::Seeded;
     for prerequisite in prerequisites(config, &options.runs_dir)? {
-        match &prerequisite {
-            Prerequisite::WarmUp { config: warmup, dir } => {
-                let wait = || {
-                    if options.progress {
-                        eprintln!(
-                            "waiting for another process that is training the warm-up {}",
-                            dir.display()
-                        );
-                    }
-                };
-                let train = || train_warmup(&prerequisite, warmup, dir, options);
-                build_once(dir, || prerequisite.finished(), wait, train)?;
-                start = StartingPoint::WarmUp(Box::new(FinishedWarmup::read(dir, warmup)?));
+        let Prerequisite { config: warmup, dir } = &prerequisite;
+        let wait = || {
+            if options.progress {
+                eprintln!(
+                    "waiting for another process that is training the warm-up {}",
+                    dir.display()
+                );
             }
-        }
+        };
+        let train = || train_warmup(&prerequisite, warmup, dir, options);
+        build_once(dir, || prerequisite.finished(), wait, train)?;
+        start = StartingPoint::WarmUp(Box::new(FinishedWarmup::read(dir, warmup)?));
     }
     Ok(start)
 }
@@ -114,7 +107,7 @@ pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> 
     let dir = run_dir(&options.runs_dir, config);
     let _lock = crate::data::io::lock_or_refuse(&dir, "training a run in")?;
     // The row's own folder is checked before a prerequisite trains for it.
-    check_run_dir(&dir, config, options)?;
+    check_run_dir(&RunDir::new(&dir), config, options)?;
     let start = prepare(config, options)?;
     run_row_in(config, options, &dir, &start)
 }

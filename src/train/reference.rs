@@ -1,13 +1,11 @@
-//! Reference points that need no training (issue 17, item 1): the layout prior, a depth map
+//! Reference points that need no training: the layout prior, a depth map
 //! that knows where the road and the sky usually are but nothing about the image; and the
 //! truth diagnostics of a row's test predictions on the regions the renderer knows (item 7).
-
-use serde::{Deserialize, Serialize};
 
 use crate::data::drive_files::{read_camera_positions, read_exposure};
 use crate::data::layout;
 use crate::data::loader::{GroundTruthSource, KittiDataset};
-use crate::diagnostics::{FrameClass, RegionErrors, depth_edges, frame_class, region_errors};
+use crate::diagnostics::{FrameClass, TruthRegions, depth_edges, frame_class, region_errors};
 use crate::error::{Error, Result};
 use crate::eval::{EvalConfig, evaluate, resize_bilinear, valid_pairs};
 use crate::host::HostTensor;
@@ -31,7 +29,7 @@ use crate::train::evaluate::Predictions;
 /// valid ground-truth pixel at all.
 ///
 /// # Reference
-/// None: a reference point of the harness (issue 17), from the same LiDAR ground truth
+/// None: a reference point of the harness, from the same LiDAR ground truth
 /// ([`GroundTruthSource::Velodyne`]) the test set is scored against.
 pub fn layout_prior(train: &KittiDataset) -> Result<HostTensor> {
     let split = || train.split_file().display().to_string();
@@ -127,25 +125,6 @@ impl PixelMean {
                 .collect(),
         )
     }
-}
-
-/// The rows' errors on the regions the renderer knows, pooled over the pixels of every test
-/// image (issue 17, item 7).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct TruthRegions {
-    /// Inside: pixels of moving objects (the generator's `moving_mask`); outside: the rest.
-    pub moving: RegionErrors,
-    /// Inside: pixels next to a true depth discontinuity of more than 10% (where occlusions
-    /// happen, [`depth_edges`] of the dense depth); outside: the rest.
-    pub depth_edges: RegionErrors,
-    /// Inside: every pixel of the images whose triplet has an exposure change
-    /// ([`frame_class`]); outside: the other images. Absent in runs recorded before it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub exposure_change: Option<RegionErrors>,
-    /// Inside: every pixel of the images where the camera stands still; outside: the others.
-    /// Absent in runs recorded before it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub camera_still: Option<RegionErrors>,
 }
 
 /// The true-depth ratio across a 4-neighbour above which a pixel is at a depth edge.

@@ -8,16 +8,14 @@ use crate::data::layout::ImageFormat;
 use crate::data::split_files::SplitFiles;
 use crate::error::{Error, Result};
 use crate::experiment::TableRow;
+use crate::record::{Expected, RunChecksums, RunDir, RunMetrics, RunState, Timing};
 use crate::train::choices::RunChoices;
 use crate::train::config::{
     DEFAULT_RUN_SEED, TrainConfig, TrainProfile, TrainingSignal, WeightsFile,
 };
 use crate::train::prerequisites::run_row;
 use crate::train::rows::{find_rows, table_rows};
-use crate::train::run::{
-    Checkpoints, LearningCurve, RunOptions, RunStatus, run_dir, stored_config_is,
-};
-use crate::train::run_dir::RunDir;
+use crate::train::run::{Checkpoints, LearningCurve, RunOptions, RunStatus, run_dir};
 use crate::train::spent::Spent;
 
 /// The options of `reproduce`, as the command line gives them.
@@ -150,6 +148,62 @@ pub fn selected_rows(args: &ReproduceOptions) -> Result<Vec<TableRow>> {
 /// reported at once, the others still run, and the invocation then fails naming every
 /// diverged row.
 pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
+    refuse_plan_options(args)?;
+    let rows = selected_rows(args)?;
+    let choices = args.choices()?;
+    // Before any data is rendered or any row trains: the backend and its device exist.
+    args.device.device()?;
+    let options = run_options(args)?;
+    let mut diverged = Vec::new();
+    let mut stale = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        let config = choices.apply(TrainConfig::resolve(row, args.profile, args.seed)?)?;
+        let dir = run_dir(&args.runs, &config);
+        let progress = format!("[{}/{}] {}", i + 1, rows.len(), row.id);
+        if let Some(base) = &row.same_run_as {
+            eprintln!(
+                "{progress}: the settings of {base} (the paper prints {base}'s numbers for it): its run is {base}'s, in {}",
+                dir.display()
+            );
+        }
+        match earlier_run(args, &row.id, &config, &dir, &progress)? {
+            Some(EarlierRun::Kept) => continue,
+            Some(EarlierRun::Stale) => {
+                stale.push(row.id.clone());
+                continue;
+            }
+            Some(EarlierRun::Diverged) => {
+                diverged.push(row.id.clone());
+                continue;
+            }
+            None => {}
+        }
+        eprintln!(
+            "{progress}: {} steps of batch {} at {}x{} ({} profile, seed {})",
+            config.steps,
+            config.batch_size,
+            config.resolution.0,
+            config.resolution.1,
+            config.profile.name(),
+            config.seed
+        );
+        match run_row(&config, &options) {
+            Ok(RunStatus::Finished { dir, checksums, metrics, timing }) => {
+                print_finished(row, &dir, &checksums, &metrics, &timing)
+            }
+            Ok(RunStatus::Stopped { steps }) => println!("{}: stopped after {steps} steps", row.id),
+            Err(error @ Error::Diverged { .. }) => {
+                eprintln!("error: {error}");
+                diverged.push(row.id.clone());
+            }
+            Err(error) => return Err(error),
+        }
+    }
+    failures(rows.len(), &diverged, &stale)
+}
+
+/// `--plan` and `--seeds` belong to [`plan`]: refused here, saying so.
+fn refuse_plan_options(args: &ReproduceOptions) -> Result<()> {
     if args.plan {
         return Err(Error::invalid(
             "--plan",
@@ -165,11 +219,12 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
             ),
         ));
     }
-    let rows = selected_rows(args)?;
-    let choices = args.choices()?;
-    // Before any data is rendered or any row trains: the backend and its device exist.
-    args.device.device()?;
-    let options = RunOptions {
+    Ok(())
+}
+
+/// How every row of the invocation is carried out.
+fn run_options(args: &ReproduceOptions) -> Result<RunOptions> {
+    Ok(RunOptions {
         data_dir: args.data.clone(),
         splits: args.split.as_deref().map(SplitFiles::from_arg).transpose()?,
         runs_dir: args.runs.clone(),
@@ -182,130 +237,114 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
             Some(every) => LearningCurve::Every(every),
             None => LearningCurve::Off,
         },
-    };
-    let mut diverged = Vec::new();
-    let mut stale = Vec::new();
-    for (i, row) in rows.iter().enumerate() {
-        let config = choices.apply(TrainConfig::resolve(row, args.profile, args.seed)?)?;
-        let dir = run_dir(&args.runs, &config);
-        let run = RunDir::new(&dir);
-        if let Some(base) = &row.same_run_as {
+    })
+}
+
+/// What an earlier run in a row's folder decides, when it is not trained (again).
+enum EarlierRun {
+    /// A finished run of this configuration, kept.
+    Kept,
+    /// An ended run of another configuration, kept and not retrained.
+    Stale,
+    /// A run of this configuration that diverged: it would again.
+    Diverged,
+}
+
+/// The earlier run in `dir` that keeps `row` from training (`None`: train it), each case
+/// reported on stderr after `progress` with the command that trains it again.
+fn earlier_run(
+    args: &ReproduceOptions,
+    row: &str,
+    config: &TrainConfig,
+    dir: &std::path::Path,
+    progress: &str,
+) -> Result<Option<EarlierRun>> {
+    if args.force {
+        return Ok(None);
+    }
+    let run = RunDir::new(dir);
+    let again = rerun_command(args, row, "--force");
+    Ok(match run.state(Expected::Config(config))? {
+        RunState::Stale if run.ended() => {
             eprintln!(
-                "[{}/{}] {}: the settings of {base} (the paper prints {base}'s numbers for it): its run is {base}'s, in {}",
-                i + 1,
-                rows.len(),
-                row.id,
+                "{progress}: the run in {} was made with another configuration than this code resolves (an older version); retrain it with `{again}`",
                 dir.display()
             );
+            Some(EarlierRun::Stale)
         }
-        let ended = run.ended();
-        if ended && !args.force && !stored_config_is(&dir, &config)? {
+        RunState::Finished(_) => {
             eprintln!(
-                "[{}/{}] {}: the run in {} was made with another configuration than this code resolves (an older version); retrain it with `{}`",
-                i + 1,
-                rows.len(),
-                row.id,
-                dir.display(),
-                rerun_command(args, &row.id, "--force")
+                "{progress}: finished run kept in {} (to train it again: `{again}`)",
+                dir.display()
             );
-            stale.push(row.id.clone());
-            continue;
+            Some(EarlierRun::Kept)
         }
-        if run.checksums().is_file() && !args.force {
+        RunState::Diverged(_) => {
             eprintln!(
-                "[{}/{}] {}: finished run kept in {} (to train it again: `{}`)",
-                i + 1,
-                rows.len(),
-                row.id,
-                dir.display(),
-                rerun_command(args, &row.id, "--force")
+                "{progress}: diverged in an earlier run (see {}; the run is deterministic, so it would again); to train it again: `{again}`",
+                run.diverged().display()
             );
-            continue;
+            Some(EarlierRun::Diverged)
         }
-        if run.diverged().is_file() && !args.force {
-            eprintln!(
-                "[{}/{}] {}: diverged in an earlier run (see {}; the run is deterministic, so it would again); to train it again: `{}`",
-                i + 1,
-                rows.len(),
-                row.id,
-                run.diverged().display(),
-                rerun_command(args, &row.id, "--force")
-            );
-            diverged.push(row.id.clone());
-            continue;
-        }
-        eprintln!(
-            "[{}/{}] {}: {} steps of batch {} at {}x{} ({} profile, seed {})",
-            i + 1,
-            rows.len(),
-            row.id,
-            config.steps,
-            config.batch_size,
-            config.resolution.0,
-            config.resolution.1,
-            config.profile.name(),
-            config.seed
-        );
-        let status = match run_row(&config, &options) {
-            Ok(status) => status,
-            Err(error @ Error::Diverged { .. }) => {
-                eprintln!("error: {error}");
-                diverged.push(row.id.clone());
-                continue;
-            }
-            Err(error) => return Err(error),
-        };
-        match status {
-            RunStatus::Finished { dir, checksums, metrics, timing } => {
-                let m = metrics.metrics;
-                let p = row.paper;
-                println!("{} ({}):", row.id, dir.display());
-                println!("         abs_rel  sq_rel    rmse  rmse_log      a1      a2      a3");
-                println!(
-                    "  paper {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}",
-                    p.abs_rel, p.sq_rel, p.rmse, p.rmse_log, p.a1, p.a2, p.a3
-                );
-                println!(
-                    "  ours  {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}",
-                    m.abs_rel, m.sq_rel, m.rmse, m.rmse_log, m.a1, m.a2, m.a3
-                );
-                let b = metrics.constant_depth_baseline;
-                println!(
-                    "  const {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}  (constant-depth baseline)",
-                    b.abs_rel, b.sq_rel, b.rmse, b.rmse_log, b.a1, b.a2, b.a3
-                );
-                println!(
-                    "  scale ratio median {:.3}, std {:.3}; {:.1} s training ({:.2} s/step), {:.1} s evaluation",
-                    metrics.ratio_median,
-                    metrics.ratio_std,
-                    timing.train_seconds,
-                    timing.seconds_per_step,
-                    timing.eval_seconds
-                );
-                if let Some(spent) = timing.spent {
-                    println!("  {}", spent_line(&spent));
-                }
-                println!("  sha256 weights     {}", checksums.weights);
-                println!("  sha256 predictions {}", checksums.predictions);
-                println!("  sha256 metrics     {}", checksums.metrics);
-            }
-            RunStatus::Stopped { steps } => println!("{}: stopped after {steps} steps", row.id),
-        }
+        RunState::Empty | RunState::Unfinished | RunState::Stale => None,
+    })
+}
+
+/// A finished row's metrics beside the paper's and the baseline's, its times and checksums.
+fn print_finished(
+    row: &TableRow,
+    dir: &std::path::Path,
+    checksums: &RunChecksums,
+    metrics: &RunMetrics,
+    timing: &Timing,
+) {
+    let m = metrics.metrics;
+    let p = row.paper;
+    println!("{} ({}):", row.id, dir.display());
+    println!("         abs_rel  sq_rel    rmse  rmse_log      a1      a2      a3");
+    println!(
+        "  paper {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}",
+        p.abs_rel, p.sq_rel, p.rmse, p.rmse_log, p.a1, p.a2, p.a3
+    );
+    println!(
+        "  ours  {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}",
+        m.abs_rel, m.sq_rel, m.rmse, m.rmse_log, m.a1, m.a2, m.a3
+    );
+    let b = metrics.constant_depth_baseline;
+    println!(
+        "  const {:8.3} {:7.3} {:7.3} {:9.3} {:7.3} {:7.3} {:7.3}  (constant-depth baseline)",
+        b.abs_rel, b.sq_rel, b.rmse, b.rmse_log, b.a1, b.a2, b.a3
+    );
+    println!(
+        "  scale ratio median {:.3}, std {:.3}; {:.1} s training ({:.2} s/step), {:.1} s evaluation",
+        metrics.ratio_median,
+        metrics.ratio_std,
+        timing.train_seconds,
+        timing.seconds_per_step,
+        timing.eval_seconds
+    );
+    if let Some(spent) = timing.spent {
+        println!("  {}", spent_line(&spent));
     }
+    println!("  sha256 weights     {}", checksums.weights);
+    println!("  sha256 predictions {}", checksums.predictions);
+    println!("  sha256 metrics     {}", checksums.metrics);
+}
+
+/// The invocation's outcome: an error naming every diverged and every stale row.
+fn failures(rows: usize, diverged: &[String], stale: &[String]) -> Result<()> {
     let mut failures = Vec::new();
     if !diverged.is_empty() {
         failures.push(format!(
-            "{} of {} rows diverged (a non-finite loss; see diverged.json in their run directories): {}",
+            "{} of {rows} rows diverged (a non-finite loss; see diverged.json in their run directories): {}",
             diverged.len(),
-            rows.len(),
             diverged.join(", ")
         ));
     }
     if !stale.is_empty() {
         failures.push(format!(
-            "{} of {} rows have a run of another configuration, kept and not retrained (use --force): {}",
+            "{} of {rows} rows have a run of another configuration, kept and not retrained (use --force): {}",
             stale.len(),
-            rows.len(),
             stale.join(", ")
         ));
     }

@@ -1,5 +1,5 @@
 //! What a run learns from ([`TrainingSignal`]): the paper's self-supervision, or one of the
-//! two oracles that bound what the mini profile's budget allows (issue 17, item 1) - the
+//! two oracles that bound what the mini profile's budget allows - the
 //! same networks trained with the exact camera motion in place of the pose net's, or the
 //! depth network trained on the ground-truth depth.
 //!

@@ -16,9 +16,9 @@
 //! `runs/<profile>/warmup/<row>[-<encoder>]-<steps>steps-seed<seed>/` (the encoder named when it
 //! is not the warm-up row's own ResNet-18). It is a prerequisite of the rows that start from it,
 //! planned and trained (or resumed) by [`crate::train::prerequisites`] before the row, and
-//! reused by every later row. This module holds its configuration, its folder, the check of a
-//! finished one ([`FinishedWarmup::read`]) and the start it gives ([`initial_model`]); nothing
-//! here trains.
+//! reused by every later row. Its configuration and folder are in
+//! [`crate::train::warmup_config`]; this module holds the check of a finished one
+//! ([`FinishedWarmup::read`]) and the start it gives ([`initial_model`]); nothing here trains.
 
 use std::path::{Path, PathBuf};
 
@@ -27,79 +27,12 @@ use burn::tensor::Device;
 
 use crate::error::{Error, Result};
 use crate::nn::pose::{PoseDecoder, PoseNet};
+use crate::record::{Expected, RunChecksums, RunDir, RunState};
 use crate::train::checkpoint;
-use crate::train::config::{EncoderInit, PoseInit, TrainConfig, device_suffix, encoder_kind};
+use crate::train::config::{EncoderInit, TrainConfig};
 use crate::train::model::Model;
 use crate::train::pretrained::load_pretrained;
-use crate::train::rows::find_rows;
-use crate::train::run_dir::{RunChecksums, RunDir};
-
-/// The warm-up run `config` starts from, if any: the warm-up row under the same profile and
-/// seed for its steps, every network from scratch; with `config`'s depth encoder when
-/// `config` starts its depth encoder from the warm-up ([`EncoderInit::WarmUp`]).
-///
-/// # Errors
-/// If the warm-up row is unknown.
-pub fn warmup_config(config: &TrainConfig) -> Result<Option<TrainConfig>> {
-    let PoseInit::WarmUp { row, steps } = &config.pose_init else {
-        return Ok(None);
-    };
-    let row = find_rows(std::slice::from_ref(row))?.remove(0);
-    let mut warmup = TrainConfig::resolve(&row, config.profile, config.seed)?.with_steps(*steps);
-    warmup.pose_init = PoseInit::Scratch;
-    warmup.encoder_init = EncoderInit::Seeded;
-    if config.encoder_init == EncoderInit::WarmUp {
-        warmup.encoder = config.encoder;
-        warmup.efficientnet_bn_momentum = config.efficientnet_bn_momentum;
-    }
-    warmup.device = config.device;
-    Ok(Some(warmup))
-}
-
-/// `<runs>/<profile>/warmup/<row>[-<encoder>]-<steps>steps-seed<seed>`: the encoder in lower
-/// case (`S1-resnet-50-100steps-seed2021`) when it is not the warm-up row's own, and
-/// `-<device>` at the end for a warm-up on a GPU backend.
-pub fn warmup_dir(runs_dir: &Path, warmup: &TrainConfig) -> PathBuf {
-    let own = find_rows(std::slice::from_ref(&warmup.row))
-        .ok()
-        .map(|rows| encoder_kind(rows[0].settings.depth_encoder));
-    let encoder = match own {
-        Some(own) if own == warmup.encoder => String::new(),
-        _ => format!("-{}", warmup.encoder.name().to_ascii_lowercase()),
-    };
-    runs_dir.join(warmup.profile.name()).join("warmup").join(format!(
-        "{}{encoder}-{}steps-seed{}{}",
-        warmup.row,
-        warmup.steps,
-        warmup.seed,
-        device_suffix(warmup.device)
-    ))
-}
-
-/// Whether the warm-up run in `dir` is one this code trains: its `config.json` is, byte for
-/// byte, the [`warmup_config`] of some row of the tables under its profile, seed and device.
-/// A `config.json` that does not parse is not current.
-///
-/// # Errors
-/// If `config.json` cannot be read.
-pub fn warmup_is_current(dir: &Path) -> Result<bool> {
-    let written = crate::data::io::read(&RunDir::new(dir).config())?;
-    let Ok(stored) = serde_json::from_slice::<TrainConfig>(&written) else {
-        return Ok(false);
-    };
-    for row in crate::train::rows::all_rows() {
-        let Ok(mut config) = TrainConfig::resolve(&row, stored.profile, stored.seed) else {
-            continue;
-        };
-        config.device = stored.device;
-        if let Some(warmup) = warmup_config(&config)?
-            && serde_json::to_vec_pretty(&warmup).expect("config serialises") == written
-        {
-            return Ok(true);
-        }
-    }
-    Ok(false)
-}
+use crate::train::warmup_config::warmup_config;
 
 /// A finished warm-up, checked against the configuration this code resolves for it.
 #[derive(Debug, Clone)]
@@ -113,19 +46,22 @@ pub struct FinishedWarmup {
 }
 
 impl FinishedWarmup {
-    /// The finished warm-up `warmup` in `dir`: its `config.json` must be `warmup` byte for
-    /// byte and its `checksums.json` readable.
+    /// The finished warm-up `warmup` in `dir`: its `config.json` must hold `warmup`
+    /// ([`Expected::Config`]) and its `checksums.json` be readable.
     ///
     /// # Errors
-    /// A missing or unreadable file, or a configuration of another code version (the message
-    /// says to remove the folder).
+    /// A missing or unreadable file, a warm-up that has not finished, or a configuration of
+    /// another code version (the message says to remove the folder).
     pub fn read(dir: &Path, warmup: &TrainConfig) -> Result<FinishedWarmup> {
         let run = RunDir::new(dir);
-        let config_path = run.config();
-        let written = crate::data::io::read(&config_path)?;
-        if written != serde_json::to_vec_pretty(warmup).expect("config serialises") {
-            return Err(Error::invalid(
-                config_path.display().to_string(),
+        match run.state(Expected::Config(warmup))? {
+            RunState::Finished(checksums) => Ok(FinishedWarmup {
+                dir: dir.to_path_buf(),
+                config: warmup.clone(),
+                checksums: *checksums,
+            }),
+            RunState::Stale => Err(Error::invalid(
+                run.config().display().to_string(),
                 format!(
                     "expected the configuration of the warm-up {} ({} steps, seed {}), found another (an older code version?); remove {} to train it again",
                     warmup.row,
@@ -133,14 +69,14 @@ impl FinishedWarmup {
                     warmup.seed,
                     dir.display()
                 ),
-            ));
+            )),
+            // The caller trains the warm-up to its end first: its checksums are missing.
+            _ => run.read_checksums().map(|checksums| FinishedWarmup {
+                dir: dir.to_path_buf(),
+                config: warmup.clone(),
+                checksums,
+            }),
         }
-        let checksums_path = run.checksums();
-        let bytes = crate::data::io::read(&checksums_path)?;
-        let checksums = serde_json::from_slice(&bytes).map_err(|e| {
-            Error::parse(&checksums_path, format!("expected the warm-up's checksums: {e}"))
-        })?;
-        Ok(FinishedWarmup { dir: dir.to_path_buf(), config: warmup.clone(), checksums })
     }
 }
 

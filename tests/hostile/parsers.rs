@@ -8,8 +8,8 @@ use monodepth_repro::conformance::format::GoldenFile;
 use monodepth_repro::data::kitti_format::CalibFile;
 use monodepth_repro::data::manifest::read_manifest;
 use monodepth_repro::data::splits::parse_split;
+use monodepth_repro::record::{Expected, RunChecksums, RunDir};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::run::{RunChecksums, run_is_current};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 use proptest::prelude::*;
 
@@ -164,7 +164,7 @@ proptest! {
         let config = TrainConfig::resolve(&crate::train::row("M3"), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
         let bytes = serde_json::to_vec_pretty(&config).unwrap();
         let (dir, path) = write_mutated("config.json", &apply(&bytes, &edits));
-        named_or_ok(run_is_current(dir.path()), &path);
+        named_or_ok(RunDir::new(dir.path()).holds(Expected::Resolved), &path);
     }
 }
 

@@ -40,7 +40,7 @@ fn a_forced_run_refused_for_bad_data_keeps_the_run_it_would_replace() {
     let bad = RunOptions { data_dir: Some(empty.path().to_path_buf()), force: true, ..good };
     assert!(run_row(&r0(DEFAULT_RUN_SEED), &bad).is_err());
     let dir = run_dir(runs.path(), &r0(DEFAULT_RUN_SEED));
-    let kept: monodepth_repro::train::RunChecksums =
+    let kept: monodepth_repro::record::RunChecksums =
         serde_json::from_slice(&std::fs::read(dir.join("checksums.json")).unwrap()).unwrap();
     assert_eq!(kept, first);
 }

@@ -3,11 +3,11 @@
 use std::collections::BTreeSet;
 
 use monodepth_repro::ops::metrics::DepthErrors;
+use monodepth_repro::record::RunMetrics;
+use monodepth_repro::record::{Divergence, RunChecksums};
 use monodepth_repro::results::comparisons::{COMPARISONS, Verdict, differences, render};
-use monodepth_repro::results::report::RowResult;
-use monodepth_repro::train::evaluate::RunMetrics;
+use monodepth_repro::results::rows::RowResult;
 use monodepth_repro::train::rows::all_rows;
-use monodepth_repro::train::run::{Divergence, RunChecksums};
 
 /// The settings (field names of the row files) that `change` switches.
 fn switched(change: &str) -> &'static [&'static str] {
@@ -38,8 +38,8 @@ fn each_ablation_changes_exactly_what_it_names() {
             .filter(|(key, value)| with.get(key.as_str()) != Some(value))
             .map(|(key, _)| key.as_str())
             .collect();
-        let expected: BTreeSet<&str> = switched(c.change).iter().copied().collect();
-        assert_eq!(differing, expected, "{} -> {} ({})", c.base, c.with, c.change);
+        let expected: BTreeSet<&str> = switched(c.change.name()).iter().copied().collect();
+        assert_eq!(differing, expected, "{} -> {} ({})", c.base, c.with, c.change.name());
     }
 }
 
@@ -84,6 +84,7 @@ fn fabricated_run(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
         cpu: "test".to_string(),
         depth_encoder_weights: None,
         pose_encoder_weights: None,
+        schema: Default::default(),
     };
     RowResult {
         row: super::row(id),
@@ -128,7 +129,10 @@ fn a_row_with_constant_depth_is_named_and_left_out_of_the_count() {
         .map(|r| if r.row.id == "M0" { r.clone() } else { RowResult { run: None, ..r.clone() } })
         .collect();
     assert_eq!(render(&only_m0), "", "no pair with both rows run: no table");
-    let section = monodepth_repro::results::report::render(&results, &[], "", "", "mini", &[]);
+    let section = monodepth_repro::results::report::render(
+        &monodepth_repro::results::section::Section::of_rows("mini", results.clone()),
+        &[],
+    );
     assert!(section.contains("| | | O, constant depth | 0.500 |"), "{section}");
     assert!(section.contains("| | | O | 0.400 |"), "{section}");
 }

@@ -5,10 +5,12 @@
 use monodepth_repro::data::layout::exposure_path;
 use monodepth_repro::data::loader::{FrameSet, ImageFormat, KittiDataset, LoaderOptions};
 use monodepth_repro::data::split_files::SplitFiles;
-use monodepth_repro::train::components::{ComponentActivity, correlation};
+use monodepth_repro::diagnostics::ComponentActivity;
+use monodepth_repro::record::RunDiagnostics;
+use monodepth_repro::record::RunDir;
+use monodepth_repro::train::components::correlation;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::run::{Checkpoints, RunDiagnostics, run_dir};
-use monodepth_repro::train::run_dir::RunDir;
+use monodepth_repro::train::run::{Checkpoints, run_dir};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
 fn diagnostics(id: &str) -> RunDiagnostics {
@@ -96,8 +98,8 @@ fn a_row_without_these_components_writes_none() {
 
 #[test]
 fn the_report_table_shows_each_component_and_dashes_where_a_row_has_none() {
+    use monodepth_repro::diagnostics::components::{BrightnessActivity, MotionActivity};
     use monodepth_repro::results::components::render_components;
-    use monodepth_repro::train::components::{BrightnessActivity, MotionActivity};
     let base: RunDiagnostics = serde_json::from_value(serde_json::json!({
         "row": "S3",
         "bounds": {"floor": 0.1, "ceiling": 100.0},
@@ -187,8 +189,8 @@ fn the_masks_are_measured_against_the_truth_for_the_rows_that_have_them() {
 
 #[test]
 fn the_report_table_of_the_masks_shows_each_measurement_and_dashes_where_a_row_has_none() {
+    use monodepth_repro::diagnostics::masks::{AutoMaskRemoval, MaskTruth, SourceChoice};
     use monodepth_repro::results::masks::render_masks;
-    use monodepth_repro::train::mask_truth::{AutoMaskRemoval, MaskTruth, SourceChoice};
     let base: RunDiagnostics = serde_json::from_value(serde_json::json!({
         "row": "M3",
         "bounds": {"floor": 0.1, "ceiling": 100.0},

@@ -118,7 +118,7 @@ fn an_unknown_row_id_lists_the_valid_ids() {
 fn a_steps_override_keeps_the_motion_schedule_shares_and_its_own_run_folder() {
     let m3 = TrainConfig::resolve(&super::row("M3"), TrainProfile::Mini, 1).unwrap();
     // Seed 1 is not the default seed: its runs have their own folders too.
-    assert_eq!(m3.run_group(), "mini-seed1");
+    assert_eq!(m3.run_group().to_string(), "mini-seed1");
     let long = m3.with_steps(500);
     assert_eq!(long.run_group(), "mini-500steps-seed1");
     let default_seed = TrainConfig::resolve(&super::row("M3"), TrainProfile::Mini, 2021).unwrap();

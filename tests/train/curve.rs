@@ -3,10 +3,10 @@
 
 use std::path::Path;
 
+use monodepth_repro::record::RunDir;
+use monodepth_repro::record::curve::{CURVE_HEADER, curve_csv, parse_curve_csv};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::curve::{CURVE_HEADER, curve_csv, parse_curve_csv};
 use monodepth_repro::train::run::{Checkpoints, run_dir};
-use monodepth_repro::train::run_dir::RunDir;
 use monodepth_repro::train::{
     LearningCurve, RunOptions, RunStatus, TrainConfig, TrainProfile, run_row,
 };
@@ -69,7 +69,7 @@ fn a_damaged_curve_file_is_refused_with_its_line() {
 
 #[test]
 fn a_curve_of_an_older_configuration_is_not_shown_beside_the_current_ones() {
-    use monodepth_repro::results::report::collect;
+    use monodepth_repro::results::rows::collect;
     use monodepth_repro::results::truth::collect_curves;
     let results = tempfile::tempdir().unwrap();
     let group = results.path().join("smoke-3steps");
@@ -100,7 +100,7 @@ fn a_curve_of_an_older_configuration_is_not_shown_beside_the_current_ones() {
 
 #[test]
 fn a_run_that_two_rows_share_is_one_curve_labelled_with_both() {
-    use monodepth_repro::results::report::collect;
+    use monodepth_repro::results::rows::collect;
     use monodepth_repro::results::truth::collect_curves;
     let results = tempfile::tempdir().unwrap();
     let group = results.path().join("smoke-3steps");

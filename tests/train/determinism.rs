@@ -3,9 +3,10 @@
 use std::path::Path;
 use std::process::Command;
 
+use monodepth_repro::record::RunDir;
+use monodepth_repro::record::{RunChecksums, Timing};
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::run::{Checkpoints, RunChecksums, Timing, run_dir};
-use monodepth_repro::train::run_dir::RunDir;
+use monodepth_repro::train::run::{Checkpoints, run_dir};
 use monodepth_repro::train::{RunOptions, RunStatus, TrainConfig, TrainProfile, run_row};
 
 fn reproduce(runs: &Path, threads: &str) {

@@ -9,7 +9,7 @@ use monodepth_repro::conformance::backends;
 use monodepth_repro::conformance::compare::CaseReport;
 use monodepth_repro::train::choices::RunChoices;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
-use monodepth_repro::train::warmup::{warmup_config, warmup_dir};
+use monodepth_repro::train::warmup_config::{warmup_config, warmup_dir};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
 fn m3(device: ComputeDevice) -> TrainConfig {

@@ -178,11 +178,15 @@ fn m3_trains_on_kitti_layout_with_monodepth2_splits_jpeg_and_imagenet_weights() 
     assert_eq!(config["data"]["image_format"], "jpeg");
     assert_eq!(config["resolution"], serde_json::json!([128, 64]));
     let checksums =
-        monodepth_repro::train::RunChecksums::read(&dir.join("checksums.json")).unwrap();
+        monodepth_repro::record::RunChecksums::read(&dir.join("checksums.json")).unwrap();
     assert_eq!(checksums.depth_encoder_weights, Some(sha256(&tree.weights)));
     assert_eq!(checksums.pose_encoder_weights, Some(sha256(&tree.weights)));
     // The stored choices resolve back to the same file: the run is current for `report`.
-    assert!(monodepth_repro::train::run::run_is_current(&dir).unwrap());
+    assert!(
+        monodepth_repro::record::RunDir::new(&dir)
+            .holds(monodepth_repro::record::Expected::Resolved)
+            .unwrap()
+    );
     let metrics: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("metrics.json")).unwrap()).unwrap();
     assert!(metrics.to_string().contains("abs_rel"), "{metrics}");

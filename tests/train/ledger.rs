@@ -4,7 +4,7 @@ use std::path::Path;
 
 use monodepth_repro::results::ledger::{FolderTime, collect, render};
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, PoseInit};
-use monodepth_repro::train::warmup::warmup_config;
+use monodepth_repro::train::warmup_config::warmup_config;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
 /// What row `id` resolves to now on the smoke profile.

@@ -18,7 +18,6 @@ mod plan;
 mod preregistration;
 mod reference;
 mod report;
-mod run_dir;
 mod smoke;
 mod verdicts;
 mod warmup;
@@ -82,7 +81,7 @@ pub fn options(runs: &Path, checkpoints: Checkpoints) -> RunOptions {
 pub fn finished(
     config: &TrainConfig,
     options: &RunOptions,
-) -> monodepth_repro::train::RunChecksums {
+) -> monodepth_repro::record::RunChecksums {
     match run_row(config, options).unwrap() {
         RunStatus::Finished { checksums, .. } => checksums,
         RunStatus::Stopped { steps } => panic!("{}: stopped after {steps} steps", config.row),

@@ -109,7 +109,7 @@ fn two_local_workers_run_the_plan_and_report_merges_it() {
         &config,
         &super::options(tempfile::tempdir().unwrap().path(), Checkpoints::Off),
     );
-    let planned: monodepth_repro::train::RunChecksums = serde_json::from_slice(
+    let planned: monodepth_repro::record::RunChecksums = serde_json::from_slice(
         &std::fs::read(runs.join("smoke-seed2022/R0/checksums.json")).unwrap(),
     )
     .unwrap();

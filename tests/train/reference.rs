@@ -3,14 +3,16 @@
 
 use burn::tensor::{Tensor, TensorData};
 use monodepth_repro::backend::default_device;
-use monodepth_repro::results::report::collect;
+use monodepth_repro::record::RunGroup;
+use monodepth_repro::record::{Expected, RunDir};
+use monodepth_repro::results::rows::collect;
 use monodepth_repro::results::truth::{
     borrowed_oracle_groups, collect_oracles, gap_closed, render_references,
     with_borrowed_exact_poses,
 };
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainingSignal};
 use monodepth_repro::train::oracle::SKY_DEPTH_M;
-use monodepth_repro::train::run::{Checkpoints, run_dir, run_is_current};
+use monodepth_repro::train::run::{Checkpoints, run_dir};
 use monodepth_repro::train::supervision::{SUPERVISED_TERM, supervised_depth_loss};
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 
@@ -37,7 +39,10 @@ fn the_oracles_train_on_the_synthetic_truth_into_their_own_groups() {
         let stored = std::fs::read_to_string(dir.join("config.json")).unwrap();
         let name = serde_json::to_string(&signal).unwrap();
         assert!(stored.contains(&format!("\"signal\": {name}")), "{group}: {stored}");
-        assert!(run_is_current(&dir).unwrap(), "{group}: its config is this code's");
+        assert!(
+            RunDir::new(&dir).holds(Expected::Resolved).unwrap(),
+            "{group}: its config is this code's"
+        );
         let header = std::fs::read_to_string(dir.join("loss.csv")).unwrap();
         let header = header.lines().next().unwrap().to_string();
         match signal {
@@ -85,7 +90,7 @@ fn the_oracles_train_on_the_synthetic_truth_into_their_own_groups() {
 /// A section without an exact-pose oracle of its own shows another seed's, named by its seed;
 /// one with its own borrows nothing, and supervised or stale oracles are never borrowed.
 fn borrowed_exact_poses_are_labelled_with_their_seed(
-    rows: &[monodepth_repro::results::report::RowResult],
+    rows: &[monodepth_repro::results::rows::RowResult],
     oracles: &[monodepth_repro::results::truth::OracleRun],
 ) {
     let of = |signal| oracles.iter().find(|o| o.signal == signal).unwrap().clone();
@@ -103,7 +108,7 @@ fn borrowed_exact_poses_are_labelled_with_their_seed(
     let merged = with_borrowed_exact_poses(vec![supervised.clone()], others);
     assert_eq!(merged, vec![supervised, other_exact], "only the current exact-pose oracle");
     // The borrowed oracle's record folder (its warm-up's table names it as a starter).
-    let group_of = |seed| format!("smoke-seed{seed}");
+    let group_of = |seed| RunGroup::of(TrainProfile::Smoke, None, seed);
     assert_eq!(
         borrowed_oracle_groups(&merged, DEFAULT_RUN_SEED, group_of),
         ["smoke-seed2024-exact-poses"]

@@ -194,7 +194,7 @@ fn table_3s_resnet_18_is_recorded_once_as_m3s_run_and_shown_from_its_record() {
             RecordChange::SharedRun(old_dir.clone(), "ResNet-18".into(), "M3".into()),
         ]
     );
-    let rows = monodepth_repro::results::report::collect(results.path(), "smoke").unwrap();
+    let rows = monodepth_repro::results::rows::collect(results.path(), "smoke").unwrap();
     let run_of = |id: &str| {
         let row = rows.iter().find(|r| r.row.id == id).unwrap();
         assert!(!row.stale, "{id}");

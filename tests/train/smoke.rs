@@ -74,7 +74,7 @@ fn row_values(dir: &std::path::Path) -> Values {
         .skip(1)
         .map(|line| line.split(',').skip(2).map(|v| v.parse::<f64>().unwrap()).collect())
         .collect();
-    let m: monodepth_repro::train::evaluate::RunMetrics =
+    let m: monodepth_repro::record::RunMetrics =
         serde_json::from_slice(&std::fs::read(dir.join("metrics.json")).unwrap()).unwrap();
     let e = m.metrics;
     let metrics =

@@ -5,24 +5,20 @@
 use std::path::Path;
 
 use monodepth_repro::protocol::{PairedComparison, Params, decide};
+use monodepth_repro::record::RunDiagnostics;
 use monodepth_repro::results::comparisons::COMPARISONS;
 use monodepth_repro::results::preregistration::{Preregistration, RegisteredOutcome};
 use monodepth_repro::results::verdicts::{Claim, Probe, ProbeValue, TruthRegion, measure, render};
-use monodepth_repro::train::run::RunDiagnostics;
 use serde_json::json;
 
 #[test]
-fn every_ablation_has_a_claim_and_the_registration_covers_all_five() {
-    for c in COMPARISONS {
-        assert!(Claim::of(c.change).is_some(), "no claim for {:?}", c.change);
-    }
-    assert_eq!(Claim::of("a new switch"), None);
+fn the_registration_covers_all_five_claims() {
     let registered: Vec<Claim> = Preregistration::committed()
         .comparisons
         .iter()
         .map(|p| {
             let c = COMPARISONS.iter().find(|c| c.base == p.base && c.with == p.with).unwrap();
-            Claim::of(c.change).unwrap()
+            Claim::of(c.change)
         })
         .collect();
     for claim in Claim::ALL {

@@ -10,7 +10,8 @@ use monodepth_repro::train::config::{DEFAULT_RUN_SEED, EncoderInit, PoseInit, Tr
 use monodepth_repro::train::model::Model;
 use monodepth_repro::train::prerequisites::{Prerequisite, prepare, prerequisites};
 use monodepth_repro::train::run::Checkpoints;
-use monodepth_repro::train::warmup::{StartingPoint, initial_model, warmup_config, warmup_dir};
+use monodepth_repro::train::warmup::{StartingPoint, initial_model};
+use monodepth_repro::train::warmup_config::{warmup_config, warmup_dir};
 use monodepth_repro::train::{TrainConfig, run_row};
 
 /// A smoke row that starts its pose net and its depth encoder from a 2-step S1 warm-up.
@@ -156,8 +157,7 @@ fn the_warm_up_is_an_explicit_prerequisite_and_a_wrong_start_is_refused() {
     let config = warmed("R2");
     let warmup = warmup_config(&config).unwrap().unwrap();
     let listed = prerequisites(&config, runs.path()).unwrap();
-    let expected =
-        vec![Prerequisite::WarmUp { dir: warmup_dir(runs.path(), &warmup), config: warmup }];
+    let expected = vec![Prerequisite { dir: warmup_dir(runs.path(), &warmup), config: warmup }];
     assert_eq!(listed, expected);
     assert!(!listed[0].finished());
     assert!(prerequisites(&listed_config(&listed[0]), runs.path()).unwrap().is_empty());
@@ -175,6 +175,5 @@ fn the_warm_up_is_an_explicit_prerequisite_and_a_wrong_start_is_refused() {
 }
 
 fn listed_config(prerequisite: &Prerequisite) -> TrainConfig {
-    let Prerequisite::WarmUp { config, .. } = prerequisite;
-    config.clone()
+    prerequisite.config.clone()
 }

@@ -2,6 +2,16 @@
 //! family. Adapters validate everything read from a file (shapes, channel counts, value
 //! ranges the contract requires) and return the crate's error before any tensor function
 //! could panic.
+//!
+//! | module | family |
+//! |---|---|
+//! | [`depth_repr`] | depth representations |
+//! | [`photometric`] | SSIM, photometric error, brightness, DW-SSIM, smoothness |
+//! | [`geometry`] | camera geometry and warping |
+//! | [`masks`] | occlusion and dynamic-object masks, uncertainty, motion regularisers |
+//! | [`metrics`] | the evaluation metrics |
+//! | [`loss`] | the pieces the training loss composes |
+//! | [`row_loss`] | `row_loss` (family `loss`): a row's whole loss given the networks' maps |
 
 use super::registry::{FunctionSpec, Outputs};
 use crate::determinism::{self, SeedRng};
