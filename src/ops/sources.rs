@@ -46,11 +46,13 @@ pub fn consistency_masked_mean(errors: Tensor<4>, mask: Tensor<4>) -> (Tensor<4>
 /// ```text
 /// min[b,0,y,x]     = min_s (errors[b,s,y,x] + penalty (1 - mask[b,s,y,x]))   (first minimum)
 /// counted[b,0,y,x] = 1 if sum_s mask[b,s,y,x] > 0 else 0
+/// chosen[b,0,y,x]  = the s of that minimum (the first on a tie), as f32
 /// ```
 ///
 /// # Shapes
-/// `errors`, `mask` (0.0 / 1.0): `[B,S,H,W]`, `S >= 1`; returns `(min, counted)`, both
-/// `[B,1,H,W]`.
+/// `errors`, `mask` (0.0 / 1.0): `[B,S,H,W]`, `S >= 1`; returns `(min, counted, chosen)`,
+/// each `[B,1,H,W]` (`chosen` as [`min_reprojection`]'s index: the mask diagnostics read
+/// which source the penalised minimum picks).
 ///
 /// # Panics
 /// If the shapes differ or there is no source.
@@ -67,9 +69,10 @@ pub fn penalized_min_reprojection(
     errors: Tensor<4>,
     mask: Tensor<4>,
     penalty: f64,
-) -> (Tensor<4>, Tensor<4>) {
+) -> (Tensor<4>, Tensor<4>, Tensor<4>) {
     check::same_shape("penalized_min_reprojection", ("errors", &errors), ("mask", &mask));
     let count = mask.clone().sum_dim(1);
     let penalised = errors + mask.neg().add_scalar(1.0).mul_scalar(penalty);
-    (min_reprojection(penalised).0, count.greater_elem(0.0).float())
+    let (min, chosen) = min_reprojection(penalised);
+    (min, count.greater_elem(0.0).float(), chosen)
 }

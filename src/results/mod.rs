@@ -11,19 +11,19 @@
 //! | [`section`] | one report section: its data collected once, its markdown |
 //! | [`figures`] | the figures of a section: names, captions, drawing |
 //! | [`comparisons`] | the paper's ablations as pairs of rows, paper vs ours |
-//! | [`components`] | whether the brightness transform, the uncertainty map and the motion map act |
+//! | [`component_table`] | the table of what the brightness transform, uncertainty and motion maps did |
+//! | [`mask_table`] | the table of the masks against the true occlusion |
 //! | [`ledger`] | the wall and CPU time the recorded runs spent |
-//! | [`masks`] | auto-masking, min reprojection and depth consistency against the true occlusion |
 //! | [`preregistration`] | the pre-registered comparisons over several seeds, decided by the protocol |
 //! | [`truth`] | depth against the representation's bounds; learning curves |
 //! | [`verdicts`] | the verdict per claim of the paper, with the truth diagnostic beside it |
 //! | [`warmups`] | the warm-ups of a profile and the records that started from each |
 
 pub mod comparisons;
-pub mod components;
+pub mod component_table;
 pub mod figures;
 pub mod ledger;
-pub mod masks;
+pub mod mask_table;
 pub mod preregistration;
 pub mod records;
 pub mod report;

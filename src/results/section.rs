@@ -155,8 +155,8 @@ fn render_truth(section: &Section) -> String {
         truth::render_references(&section.results, diagnostics, &section.oracles),
         truth::render_saturation(diagnostics),
         truth::render_regions(diagnostics),
-        crate::results::components::render_components(diagnostics),
-        crate::results::masks::render_masks(diagnostics),
+        crate::results::component_table::render_components(diagnostics),
+        crate::results::mask_table::render_masks(diagnostics),
         truth::render_curves(&section.curves),
         match &section.registered {
             Some(r) => crate::results::preregistration::render(&r.registration, &r.outcomes),

@@ -215,8 +215,7 @@ pub fn loss(
                         ),
                     )
                 })?;
-                let doubled = Tensor::cat(vec![reduced.clone(), reduced], 1);
-                auto_mask(doubled, identity.clone(), noise).0
+                auto_masked(reduced, identity.clone(), noise).0
             }
             _ => reduced,
         };
@@ -421,6 +420,19 @@ fn source_error(
     Ok((error, kept))
 }
 
+/// Auto-masking of the reduced error `[B, 1, H, W]` against the identity errors
+/// `[B, 2, H, W]`: the reduced error stands for both warped sources (monodepth2 compares the
+/// minimum over its warped sources with each identity error), so it is given twice. Returns
+/// [`auto_mask`]'s `(masked error, kept)`.
+pub(crate) fn auto_masked(
+    reduced: Tensor<4>,
+    identity: Tensor<4>,
+    noise: Tensor<4>,
+) -> (Tensor<4>, Tensor<4>) {
+    let doubled = Tensor::cat(vec![reduced.clone(), reduced], 1);
+    auto_mask(doubled, identity, noise)
+}
+
 /// The per-pixel reduction over the sources `[B, 1, H, W]`, and the pixels counted in the
 /// image mean (`None`: every pixel).
 pub(crate) fn reduce_sources(
@@ -437,7 +449,7 @@ pub(crate) fn reduce_sources(
         }
         OcclusionHandling::Both { penalty } => {
             let mask = Tensor::cat(consistent, 1);
-            let (min, counted) = penalized_min_reprojection(errors, mask, penalty);
+            let (min, counted, _) = penalized_min_reprojection(errors, mask, penalty);
             (min, Some(counted))
         }
     }

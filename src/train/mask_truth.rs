@@ -17,15 +17,12 @@
 //! last two. Not checksummed (`diagnostics.json`): a function of the final weights and the
 //! data.
 
-use std::path::Path;
-
 use burn::tensor::{Device, Tensor};
 
 use crate::data::drive_files::read_poses;
 use crate::data::kitti_format::read_depth_png;
 use crate::data::layout::{dense_depth_path, moving_mask_path};
-use crate::data::loader::{AugmentMode, KittiDataset};
-use crate::data::split_files::SplitFiles;
+use crate::data::loader::KittiDataset;
 use crate::diagnostics::masks::{
     AutoMaskRemoval, AutoMaskTally, MaskTruth, SourceChoice, Tally, rejection_agreement,
     source_choice,
@@ -34,14 +31,15 @@ use crate::diagnostics::occlusion::{FrameDepth, Visibility, target_to_source, tr
 use crate::diagnostics::{FrameClass, MaskAgreement, frame_class};
 use crate::error::Result;
 use crate::host::HostTensor;
-use crate::ops::masks::{auto_mask, min_reprojection};
+use crate::ops::masks::min_reprojection;
+use crate::ops::sources::penalized_min_reprojection;
 use crate::train::config::TrainConfig;
 use crate::train::loss::{
-    identity_errors, kitti_camera, motion_terms, reduce_sources, source_errors,
+    auto_masked, identity_errors, kitti_camera, motion_terms, reduce_sources, source_errors,
 };
-use crate::train::model::Model;
 use crate::train::plan::{AutoMasking, OcclusionHandling};
-use crate::train::step::{Oracle, StepFrames, forward};
+use crate::train::step::{StepFrames, StepOutputs};
+use crate::train::test_pass::TestMeasure;
 
 /// The truth of one target image at the training resolution: each source's visibility and
 /// the target's moving mask and frame class; `None` when the data has no such truth (real
@@ -123,101 +121,152 @@ fn host(t: Tensor<4>) -> Vec<f32> {
     HostTensor::from_tensor(t).data
 }
 
-/// Measures the masks of `config`'s row with `model` (in validation mode) on the test
-/// split's targets; `None` when the row has none of the three or the data no truth.
-///
-/// # Errors
-/// A test frame, depth, mask or pose file that cannot be read, or predictions the plan
-/// cannot reduce.
-pub fn mask_truth(
-    model: &Model,
-    config: &TrainConfig,
-    root: &Path,
-    splits: &SplitFiles,
-    device: &Device,
-) -> Result<Option<MaskTruth>> {
-    let plan = &config.plan;
-    let auto = matches!(plan.auto_mask, AutoMasking::On { .. });
-    let minimum = matches!(
-        plan.occlusion,
-        OcclusionHandling::MinReprojection | OcclusionHandling::Both { .. }
-    );
-    let consistency = plan.occlusion.uses_depth_consistency();
-    if !auto && !minimum && !consistency {
-        return Ok(None);
+/// The masks of a row against the truth, gathered batch by batch over the test pass
+/// ([`crate::train::test_pass`]) and summed up by [`MaskMeasure::finish`]. A batch whose
+/// images lack the truth (real KITTI, or ground truth at another size) ends the measure:
+/// the row then has no mask record.
+pub struct MaskMeasure<'a> {
+    config: &'a TrainConfig,
+    auto: bool,
+    minimum: bool,
+    consistency: bool,
+    /// Whether every image so far had its truth.
+    with_truth: bool,
+    removal: AutoMaskTally,
+    choice: Tally,
+    agreement: Option<MaskAgreement>,
+}
+
+impl<'a> MaskMeasure<'a> {
+    /// The measure of `config`'s row; `None` when the row has none of the three masks.
+    pub fn new(config: &'a TrainConfig) -> Option<MaskMeasure<'a>> {
+        let plan = &config.plan;
+        let auto = matches!(plan.auto_mask, AutoMasking::On { .. });
+        let minimum = matches!(
+            plan.occlusion,
+            OcclusionHandling::MinReprojection | OcclusionHandling::Both { .. }
+        );
+        let consistency = plan.occlusion.uses_depth_consistency();
+        (auto || minimum || consistency).then(|| MaskMeasure {
+            config,
+            auto,
+            minimum,
+            consistency,
+            with_truth: true,
+            removal: AutoMaskTally::default(),
+            choice: Tally::default(),
+            agreement: None,
+        })
     }
-    let (width, height) = config.resolution;
-    let size = (width as usize, height as usize);
-    let triplets = crate::train::batches::triplets(config, root, &splits.test)?;
-    let mut removal = AutoMaskTally::default();
-    let mut choice = Tally::default();
-    let mut agreement: Option<MaskAgreement> = None;
-    let indices: Vec<usize> = (0..triplets.len()).collect();
-    for chunk in indices.chunks(config.eval_batch_size.max(1)) {
-        let mut truths = Vec::new();
-        for &index in chunk {
-            match image_truth(&triplets, index, size)? {
-                Some(truth) => truths.push(truth),
-                None => return Ok(None),
-            }
-        }
-        let batch = triplets.batch(chunk, config.seed, 0, AugmentMode::Off, device)?;
-        let frames = StepFrames { color: batch.color, color_aug: batch.color_aug };
-        let out = forward(model, plan, &frames, config.steps, &Oracle::default())?;
-        let (k, inv_k) = kitti_camera(chunk.len(), size.0, size.1, device);
-        let (_, fields) = motion_terms(plan, &out, config.steps, device)?;
-        let (errors, consistent) = source_errors(plan, &out, &frames, (&k, &inv_k), &fields, 0)?;
-        let pixels = size.0 * size.1;
-        let kept = match identity_errors(plan, &frames) {
-            Some(identity) if auto => {
+
+    /// The record; `None` when some image had no truth.
+    pub fn finish(self) -> Option<MaskTruth> {
+        let removal = &self.removal;
+        self.with_truth.then(|| MaskTruth {
+            auto_mask: self.auto.then(|| AutoMaskRemoval {
+                moving_pixels: removal.moving.pixels,
+                moving_removed: removal.moving.share(),
+                still_frame_pixels: removal.still_frame.pixels,
+                still_frame_removed: removal.still_frame.share(),
+                other_pixels: removal.other.pixels,
+                other_removed: removal.other.share(),
+            }),
+            min_reprojection: self.minimum.then(|| SourceChoice {
+                pixels: self.choice.pixels,
+                picks_visible: self.choice.share(),
+            }),
+            depth_consistency: self.agreement,
+        })
+    }
+
+    /// Each image's masks, as the loss makes them at the finest scale: what auto-masking
+    /// keeps, the source the minimum picks, the sources depth consistency rejects.
+    fn masks(
+        &self,
+        frames: &StepFrames,
+        out: &StepOutputs,
+        batch: usize,
+        device: &Device,
+    ) -> Result<ImageMasks> {
+        let (plan, steps) = (&self.config.plan, self.config.steps);
+        let (width, height) = self.config.resolution;
+        let (k, inv_k) = kitti_camera(batch, width as usize, height as usize, device);
+        let (_, fields) = motion_terms(plan, out, steps, device)?;
+        let (errors, consistent) = source_errors(plan, out, frames, (&k, &inv_k), &fields, 0)?;
+        let kept = match identity_errors(plan, frames) {
+            Some(identity) if self.auto => {
                 let (reduced, _) =
                     reduce_sources(plan.occlusion, errors.clone(), consistent.clone());
-                let doubled = Tensor::cat(vec![reduced.clone(), reduced], 1);
                 let noise = identity.zeros_like();
-                Some(host(auto_mask(doubled, identity, noise).1))
+                Some(host(auto_masked(reduced, identity, noise).1))
             }
             _ => None,
         };
-        let picked = minimum.then(|| {
-            let penalised = match (plan.occlusion, consistent.is_empty()) {
+        let picked = self.minimum.then(|| {
+            host(match (plan.occlusion, consistent.is_empty()) {
                 (OcclusionHandling::Both { penalty }, false) => {
                     let mask = Tensor::cat(consistent.clone(), 1);
-                    errors.clone() + mask.neg().add_scalar(1.0).mul_scalar(penalty)
+                    penalized_min_reprojection(errors.clone(), mask, penalty).2
                 }
-                _ => errors.clone(),
-            };
-            host(min_reprojection(penalised).1)
+                _ => min_reprojection(errors.clone()).1,
+            })
         });
-        let rejected = (consistency && !consistent.is_empty())
+        let rejected = (self.consistency && !consistent.is_empty())
             .then(|| consistent.iter().map(|m| host(m.clone())).collect::<Vec<_>>());
-        for (b, truth) in truths.iter().enumerate() {
-            let image = b * pixels..(b + 1) * pixels;
-            if let Some(kept) = &kept {
-                removal.add_image(&kept[image.clone()], &truth.moving, truth.class.camera_still);
-            }
-            if let Some(picked) = &picked {
-                let [a, c] = [&truth.visibility[0][..], &truth.visibility[1][..]];
-                choice = choice.combine(source_choice(&picked[image.clone()], [a, c]));
-            }
-            if let Some(rejected) = &rejected {
-                for (j, mask) in rejected.iter().enumerate() {
-                    let counts = rejection_agreement(&mask[image.clone()], &truth.visibility[j]);
-                    agreement = Some(agreement.map_or(counts, |a| a.combine(counts)));
+        Ok(ImageMasks { kept, picked, rejected })
+    }
+}
+
+/// A batch's masks on the host, `[B, 1, H, W]` each (`rejected`: one per source).
+struct ImageMasks {
+    kept: Option<Vec<f32>>,
+    picked: Option<Vec<f32>>,
+    rejected: Option<Vec<Vec<f32>>>,
+}
+
+impl TestMeasure for MaskMeasure<'_> {
+    fn add(
+        &mut self,
+        triplets: &KittiDataset,
+        chunk: &[usize],
+        frames: &StepFrames,
+        out: &StepOutputs,
+        device: &Device,
+    ) -> Result<()> {
+        if !self.with_truth {
+            return Ok(());
+        }
+        let (width, height) = self.config.resolution;
+        let size = (width as usize, height as usize);
+        let mut truths = Vec::new();
+        for &index in chunk {
+            match image_truth(triplets, index, size)? {
+                Some(truth) => truths.push(truth),
+                None => {
+                    self.with_truth = false;
+                    return Ok(());
                 }
             }
         }
+        let masks = self.masks(frames, out, chunk.len(), device)?;
+        let pixels = size.0 * size.1;
+        for (b, truth) in truths.iter().enumerate() {
+            let image = b * pixels..(b + 1) * pixels;
+            if let Some(kept) = &masks.kept {
+                let still = truth.class.camera_still;
+                self.removal.add_image(&kept[image.clone()], &truth.moving, still);
+            }
+            if let Some(picked) = &masks.picked {
+                let [a, c] = [&truth.visibility[0][..], &truth.visibility[1][..]];
+                self.choice = self.choice.combine(source_choice(&picked[image.clone()], [a, c]));
+            }
+            if let Some(rejected) = &masks.rejected {
+                for (j, mask) in rejected.iter().enumerate() {
+                    let counts = rejection_agreement(&mask[image.clone()], &truth.visibility[j]);
+                    self.agreement = Some(self.agreement.map_or(counts, |a| a.combine(counts)));
+                }
+            }
+        }
+        Ok(())
     }
-    Ok(Some(MaskTruth {
-        auto_mask: auto.then(|| AutoMaskRemoval {
-            moving_pixels: removal.moving.pixels,
-            moving_removed: removal.moving.share(),
-            still_frame_pixels: removal.still_frame.pixels,
-            still_frame_removed: removal.still_frame.share(),
-            other_pixels: removal.other.pixels,
-            other_removed: removal.other.share(),
-        }),
-        min_reprojection: minimum
-            .then(|| SourceChoice { pixels: choice.pixels, picks_visible: choice.share() }),
-        depth_consistency: agreement,
-    }))
 }

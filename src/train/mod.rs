@@ -23,8 +23,9 @@
 //! | [`warmup_config`] | the shared warm-up's configuration and folder |
 //! | [`warmup`] | the shared warm-up the mini rows start their pose nets and depth encoders from |
 //! | [`reference`] | reference points without training: the layout prior |
-//! | [`components`] | whether the brightness transform, the uncertainty map and the motion map act |
-//! | [`mask_truth`] | auto-masking, min reprojection and depth consistency against the true occlusion |
+//! | [`test_pass`] | one pass of the trained networks over the test triplets, fed to the measurers |
+//! | [`components`] | measures whether the brightness transform, the uncertainty map and the motion map act |
+//! | [`mask_truth`] | measures auto-masking, min reprojection and depth consistency against the true occlusion |
 //! | [`prerequisites`] | what a run starts from (the warm-up), trained before it; `run_row` |
 //! | [`curve`] | the learning curve: validation-split evaluations while a run trains |
 //! | [`evaluate`] | test predictions, metrics, scale ratios, constant-depth baseline |
@@ -63,6 +64,7 @@ pub mod run_folder;
 pub mod spent;
 pub mod step;
 pub mod supervision;
+pub mod test_pass;
 pub mod warmup;
 pub mod warmup_config;
 

@@ -34,18 +34,19 @@ use crate::record::{
 };
 use crate::train::batches::{step_frames, triplets};
 use crate::train::checkpoint::{self, TrainingState};
-use crate::train::components::component_activity;
+use crate::train::components::ComponentMeasure;
 use crate::train::config::{EncoderInit, PoseInit, TrainConfig};
 use crate::train::curve::{curve_point, predictions_saturation, validation_set};
 use crate::train::data::prepare_data;
 use crate::train::evaluate::{Predictions, depth_png, predict, run_metrics, test_set};
 use crate::train::fingerprint::cpu_fingerprint;
-use crate::train::mask_truth::mask_truth;
+use crate::train::mask_truth::MaskMeasure;
 use crate::train::model::Model;
 use crate::train::reference::{layout_prior_errors, truth_regions};
 use crate::train::run_folder::{check_run_dir, start_run_dir};
 use crate::train::spent::{Spent, Stopwatch};
 use crate::train::supervision::{NamedTerm, Supervision, total};
+use crate::train::test_pass::{TestMeasure, test_pass};
 use crate::train::warmup::{StartingPoint, initial_model};
 
 /// How a run is carried out (not part of its configuration: none of this changes results).
@@ -388,7 +389,8 @@ fn train_steps(
 }
 
 /// `diagnostics.json` of the trained `model`: the predictions against the representation's
-/// bounds, the layout prior, the truth regions, the components and the masks.
+/// bounds, the layout prior, the truth regions, and from one pass over the test triplets
+/// ([`test_pass`]) the components and the masks.
 fn diagnose(
     inputs: &RunInputs,
     model: &Model,
@@ -396,14 +398,27 @@ fn diagnose(
     device: &Device,
 ) -> Result<RunDiagnostics> {
     let config = inputs.config;
+    let mut components = ComponentMeasure::new(config, &inputs.root);
+    let mut masks = MaskMeasure::new(config);
+    let mut measures: Vec<&mut dyn TestMeasure> = Vec::new();
+    if let Some(measure) = components.as_mut() {
+        measures.push(measure);
+    }
+    if let Some(measure) = masks.as_mut() {
+        measures.push(measure);
+    }
+    if !measures.is_empty() {
+        let triplets = triplets(config, &inputs.root, &inputs.splits.test)?;
+        test_pass(model, config, &triplets, &mut measures, device)?;
+    }
     Ok(RunDiagnostics {
         row: config.row.clone(),
         bounds: config.plan.representation.bounds(),
         saturation: predictions_saturation(config, predictions),
         layout_prior: layout_prior_errors(&inputs.train, &inputs.test)?,
         regions: truth_regions(&inputs.test, predictions)?,
-        components: component_activity(model, config, &inputs.root, &inputs.splits, device)?,
-        masks: mask_truth(model, config, &inputs.root, &inputs.splits, device)?,
+        components: components.map(ComponentMeasure::finish),
+        masks: masks.and_then(MaskMeasure::finish),
     })
 }
 

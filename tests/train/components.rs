@@ -99,7 +99,7 @@ fn a_row_without_these_components_writes_none() {
 #[test]
 fn the_report_table_shows_each_component_and_dashes_where_a_row_has_none() {
     use monodepth_repro::diagnostics::components::{BrightnessActivity, MotionActivity};
-    use monodepth_repro::results::components::render_components;
+    use monodepth_repro::results::component_table::render_components;
     let base: RunDiagnostics = serde_json::from_value(serde_json::json!({
         "row": "S3",
         "bounds": {"floor": 0.1, "ceiling": 100.0},
@@ -190,7 +190,7 @@ fn the_masks_are_measured_against_the_truth_for_the_rows_that_have_them() {
 #[test]
 fn the_report_table_of_the_masks_shows_each_measurement_and_dashes_where_a_row_has_none() {
     use monodepth_repro::diagnostics::masks::{AutoMaskRemoval, MaskTruth, SourceChoice};
-    use monodepth_repro::results::masks::render_masks;
+    use monodepth_repro::results::mask_table::render_masks;
     let base: RunDiagnostics = serde_json::from_value(serde_json::json!({
         "row": "M3",
         "bounds": {"floor": 0.1, "ceiling": 100.0},

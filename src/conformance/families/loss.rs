@@ -209,7 +209,7 @@ fn run_penalized_min(args: &CaseArgs<'_>) -> Result<Outputs> {
             args.error(format!("field `params.penalty`: expected penalty >= 0, found {penalty}"))
         );
     }
-    let (min, counted) =
+    let (min, counted, _) =
         penalized_min_reprojection(args.tensor("errors")?, args.tensor("mask")?, penalty);
     Ok(outputs([
         ("min", finite(args, "min", HostTensor::from_tensor(min))?),
