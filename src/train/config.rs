@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::experiment::{DepthEncoder, Representation, TableRow};
 use crate::nn::{EncoderConfig, EncoderKind};
 use crate::record::{GroupStart, RunGroup};
-use crate::train::config_file::ConfigFile;
+use crate::train::loss_constants::{SIGMA_SCALE, UncertaintyConfig};
 use crate::train::plan::{LossConstants, LossPlan, MotionTerm};
 
 /// The default run seed (parameter initialisation, data order, augmentation, tie noise).
@@ -80,43 +80,6 @@ impl OptimizerConfig {
             _ => self.learning_rate,
         }
     }
-}
-
-/// The motion map's schedule and regulariser weights.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MotionConfig {
-    /// The residual field is multiplied by 0 up to this step (the motion net is not run).
-    pub start_step: u64,
-    /// ... and by 1 from this step on; linear in between (DML's burn-in ramp).
-    pub full_step: u64,
-    /// Weight of the L1/2 sparsity of the normalised residual field (paper eq. 9).
-    pub sparsity_weight: f64,
-    /// Weight of the group smoothness of the normalised residual field.
-    pub smoothness_weight: f64,
-}
-
-impl MotionConfig {
-    /// The ramp factor at `step`: `clamp((step - start) / (full - start), 0, 1)`.
-    pub fn ramp(&self, step: u64) -> f64 {
-        if step <= self.start_step {
-            0.0
-        } else if step >= self.full_step {
-            1.0
-        } else {
-            (step - self.start_step) as f64 / (self.full_step - self.start_step) as f64
-        }
-    }
-}
-
-/// The uncertainty map's form: `Sigma = scale * sigmoid + offset`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct UncertaintyConfig {
-    /// 10 (D3VO re-implementation).
-    pub scale: f64,
-    /// 0.1: keeps `log Sigma` bounded below.
-    pub offset: f64,
 }
 
 /// What a run learns from: the paper's self-supervision, or an oracle that replaces part of
@@ -214,9 +177,8 @@ pub enum PoseInit {
 
 /// The complete configuration of one run. Written as `config.json` in the layout of
 /// [`crate::train::config_file::ConfigFile`] (the paper's switches, the network heads and the
-/// loss constants), read back through it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(into = "ConfigFile", try_from = "ConfigFile")]
+/// loss constants), read back through it (its `Serialize` and `Deserialize` are there).
+#[derive(Debug, Clone, PartialEq)]
 pub struct TrainConfig {
     /// The paper's row id of the run ([`TableRow::run_id`]: M3 for Table 3's ResNet-18).
     pub row: String,
@@ -468,10 +430,6 @@ fn loss_constants(profile: TrainProfile, steps: u64) -> LossConstants {
     }
 }
 
-/// `Sigma = 10 sigmoid + offset` (D3VO re-implementation).
-pub const SIGMA_SCALE: f64 = 10.0;
-/// The floor of `Sigma`, 0.1, which keeps `ln Sigma` bounded below (D3VO re-implementation).
-pub const SIGMA_OFFSET: f64 = 0.1;
 /// The floor of `Sigma` on the mini profile: below the data's photometric residuals. With
 /// 0.1 the residuals (median about 0.05 after the first steps) lie below the floor, so
 /// after 100 steps C4's `Sigma` has a median of 0.110 and 32% of its pixels within 5% of the
@@ -527,15 +485,6 @@ pub const MINI_TRANSLATION_SCALE: f64 = 10.0;
 /// batch's own (DIFFERENCE(efficientnet-bn-momentum-mini)). The paper's encoders start from
 /// ImageNet statistics, where 0.01 only refines them.
 pub const MINI_EFFICIENTNET_BN_MOMENTUM: f64 = 0.1;
-/// Harness choice: DML's effective motion weights (2 x 0.2 drift, 2 x 1.0 smoothing) scaled
-/// by 1/5, the ratio of monodepth2's photometric coefficient (1) to DML's (3 + 2)
-/// (DIFFERENCE(motion-map-residual)).
-pub const MOTION_SPARSITY_WEIGHT: f64 = 0.08;
-/// See [`MOTION_SPARSITY_WEIGHT`].
-pub const MOTION_SMOOTHNESS_WEIGHT: f64 = 0.4;
-/// Larger than any photometric error (they lie in [0, 1] for images in [0, 1]).
-pub const OCCLUDED_PENALTY: f64 = 10.0;
-
 /// The network variant of an experiment row's encoder.
 pub fn encoder_kind(encoder: DepthEncoder) -> EncoderKind {
     match encoder {

@@ -12,9 +12,10 @@ use crate::nn::pose::BRIGHTNESS_SCALE;
 use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
 use crate::ops::geometry::CornerAlignment;
 use crate::train::config::{
-    DataConfig, EncoderInit, MotionConfig, OCCLUDED_PENALTY, OptimizerConfig, PoseInit,
-    TrainConfig, TrainProfile, TrainingSignal, UncertaintyConfig, encoder_kind,
+    DataConfig, EncoderInit, OptimizerConfig, PoseInit, TrainConfig, TrainProfile, TrainingSignal,
+    encoder_kind,
 };
+use crate::train::loss_constants::{MotionConfig, OCCLUDED_PENALTY, UncertaintyConfig};
 use crate::train::plan::{
     AutoMasking, BrightnessTerm, DEFAULT_DEPTH_RANGE, DepthRange, DepthRepresentation, LossPlan,
     MotionTerm, OcclusionHandling, PhotometricTerm, Regularisers, UncertaintyTerm,
@@ -212,6 +213,21 @@ fn paired<T>(switch: bool, value: Option<T>, field: &str, name: &str) -> Result<
         (false, Some(_)) => {
             Err(format!("`settings.{name}` is false: expected `loss.{field}` null, found a value"))
         }
+    }
+}
+
+impl Serialize for TrainConfig {
+    /// As its [`ConfigFile`].
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        ConfigFile::from(self.clone()).serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for TrainConfig {
+    /// From a [`ConfigFile`] whose parts agree with each other ([`TryFrom`]).
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let file = ConfigFile::deserialize(deserializer)?;
+        TrainConfig::try_from(file).map_err(serde::de::Error::custom)
     }
 }
 

@@ -12,11 +12,13 @@
 //! | [`plan`] | a row's loss resolved into one typed value per paper axis |
 //! | [`config_file`] | the `config.json` layout of a resolved configuration |
 //! | [`step`] | every network call of a step: the predictions the loss reads |
+//! | [`loss_constants`] | the loss's shared constants; the uncertainty and motion terms' forms |
 //! | [`loss`] | the loss of a step, one function per axis, composed from [`crate::ops`] |
 //! | [`data`] | the run's data directory: generated, manifest-checked |
 //! | [`batches`] | a split as frame triplets; a training step's batch and oracle |
 //! | [`checkpoint`] | model, Adam state and run state; resume |
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` (through [`crate::record`]) |
+//! | [`run_options`] | how a run is carried out: data, folder, resume, checkpoints, curve |
 //! | [`run_folder`] | a run's folder before its first step: refusals, replacement, resume |
 //! | [`spent`] | the wall and CPU time a run spends, kept across resumes |
 //! | [`supervision`] | what a run learns from: self-supervision or an oracle (exact poses, true depth) |
@@ -50,6 +52,7 @@ pub mod data;
 pub mod evaluate;
 pub mod fingerprint;
 pub mod loss;
+pub mod loss_constants;
 pub mod mask_truth;
 pub mod model;
 pub mod oracle;
@@ -61,6 +64,7 @@ pub mod reproduce;
 pub mod rows;
 pub mod run;
 pub mod run_folder;
+pub mod run_options;
 pub mod spent;
 pub mod step;
 pub mod supervision;
@@ -70,4 +74,5 @@ pub mod warmup_config;
 
 pub use config::{TrainConfig, TrainProfile};
 pub use prerequisites::run_row;
-pub use run::{LearningCurve, RunOptions, RunStatus};
+pub use run::RunStatus;
+pub use run_options::{LearningCurve, RunOptions};

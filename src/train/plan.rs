@@ -10,7 +10,7 @@ use crate::nn::{BrightnessHead, DepthHead, UncertaintyChannel};
 use crate::ops::depth_repr::{DEFAULT_MAX_DEPTH, DEFAULT_MIN_DEPTH};
 use crate::ops::geometry::CornerAlignment;
 use crate::ops::photometric::{DEFAULT_ALPHA, WEIGHT_EPSILON, WEIGHTED_SSIM_C2};
-use crate::train::config::{
+use crate::train::loss_constants::{
     MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, MotionConfig, OCCLUDED_PENALTY, SIGMA_OFFSET,
     SIGMA_SCALE, UncertaintyConfig,
 };

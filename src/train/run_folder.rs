@@ -6,7 +6,7 @@
 use crate::error::{Error, Result};
 use crate::record::{Expected, RunDir};
 use crate::train::config::TrainConfig;
-use crate::train::run::RunOptions;
+use crate::train::run_options::RunOptions;
 
 /// Refuses to overwrite a run (without `--force`) and checks that a resumed run's
 /// configuration is this one; writes nothing.

@@ -152,7 +152,7 @@ fn the_penalty_default_is_the_trainings() {
     let (_, default) = spec.params.iter().find(|(name, _)| *name == "penalty").unwrap();
     assert_eq!(
         *default,
-        ParamDefault::Number(monodepth_repro::train::config::OCCLUDED_PENALTY),
+        ParamDefault::Number(monodepth_repro::train::loss_constants::OCCLUDED_PENALTY),
         "the training's M+D penalty changed: the contract's default is fixed within v1, so \
          update the doc comment of DEFAULT_PENALTY (and docs/contract.md), not the default"
     );

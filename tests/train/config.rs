@@ -136,9 +136,8 @@ fn a_steps_override_keeps_the_motion_schedule_shares_and_its_own_run_folder() {
 #[test]
 fn only_the_mini_profile_changes_the_depth_unit_the_brightness_range_and_the_sigma_floor() {
     use monodepth_repro::nn::pose::BRIGHTNESS_SCALE;
-    use monodepth_repro::train::config::{
-        MINI_BRIGHTNESS_SCALE, MINI_SIGMA_OFFSET, SIGMA_OFFSET, SIGMA_SCALE,
-    };
+    use monodepth_repro::train::config::{MINI_BRIGHTNESS_SCALE, MINI_SIGMA_OFFSET};
+    use monodepth_repro::train::loss_constants::{SIGMA_OFFSET, SIGMA_SCALE};
     for profile in [TrainProfile::Smoke, TrainProfile::Mini, TrainProfile::Full] {
         let mini = profile == TrainProfile::Mini;
         let c4 = TrainConfig::resolve(&super::row("C4"), profile, DEFAULT_RUN_SEED).unwrap();

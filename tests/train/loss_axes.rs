@@ -118,7 +118,10 @@ fn a_part_the_plan_needs_but_the_predictions_lack_is_an_error_not_a_skip() {
         (
             LossPlan {
                 uncertainty: UncertaintyTerm::On(
-                    monodepth_repro::train::config::UncertaintyConfig { scale: 10.0, offset: 0.1 },
+                    monodepth_repro::train::loss_constants::UncertaintyConfig {
+                        scale: 10.0,
+                        offset: 0.1,
+                    },
                 ),
                 ..base
             },

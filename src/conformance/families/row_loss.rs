@@ -52,9 +52,11 @@ use crate::host::HostTensor;
 use crate::nn::pose::Brightness;
 use crate::ops::geometry::CornerAlignment;
 use crate::ops::photometric::{DEFAULT_ALPHA, WEIGHT_EPSILON, WEIGHTED_SSIM_C2};
-use crate::train::config::{MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, MotionConfig};
-use crate::train::config::{OCCLUDED_PENALTY, UncertaintyConfig};
 use crate::train::loss::{LossInputs, kitti_camera, loss};
+use crate::train::loss_constants::{
+    MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, MotionConfig, OCCLUDED_PENALTY,
+    UncertaintyConfig,
+};
 use crate::train::plan::{
     AutoMasking, BrightnessTerm, DepthRepresentation, LossConstants, LossPlan, MotionTerm,
     OcclusionHandling, PhotometricTerm, Regularisers, UncertaintyTerm,
