@@ -18,8 +18,18 @@ use crate::train::rows::{find_rows, table_rows};
 use crate::train::run::{Checkpoints, LearningCurve, RunOptions, RunStatus, run_dir};
 use crate::train::spent::Spent;
 
+/// What a `reproduce` invocation does.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum ReproduceMode {
+    /// Train the selected rows in turn ([`reproduce`]).
+    #[default]
+    Train,
+    /// Print the campaign as independent jobs and train nothing ([`plan`]).
+    Plan,
+}
+
 /// The options of `reproduce`, as the command line gives them.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ReproduceOptions {
     /// Row ids (`M3`, `ResNet-50`, ...); see `--table` for whole tables.
     pub rows: Vec<String>,
@@ -41,10 +51,10 @@ pub struct ReproduceOptions {
     pub resume: bool,
     /// Train again even if a run directory exists (it is replaced).
     pub force: bool,
-    /// Print the campaign as independent jobs instead of training: one line per row and
-    /// seed, each a complete `reproduce` command (with `--resume`), for a job array or any
-    /// runner that executes lines (see docs/training.md, "Campaigns on a scheduler").
-    pub plan: bool,
+    /// Train, or print the campaign as independent jobs instead (`--plan`): one line per row
+    /// and seed, each a complete `reproduce` command (with `--resume`), for a job array or
+    /// any runner that executes lines (see docs/training.md, "Campaigns on a scheduler").
+    pub mode: ReproduceMode,
     /// With `--plan`: this many run seeds, from `--seed` upward (`--seed`, `--seed` + 1, ...).
     pub seeds: u64,
     /// Evaluate on the validation split at step 0 and every this many steps, into the run's
@@ -87,7 +97,7 @@ impl Default for ReproduceOptions {
             steps: None,
             resume: false,
             force: false,
-            plan: false,
+            mode: ReproduceMode::Train,
             seeds: 1,
             curve_every: None,
             signal: TrainingSignal::SelfSupervised,
@@ -204,7 +214,7 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
 
 /// `--plan` and `--seeds` belong to [`plan`]: refused here, saying so.
 fn refuse_plan_options(args: &ReproduceOptions) -> Result<()> {
-    if args.plan {
+    if args.mode == ReproduceMode::Plan {
         return Err(Error::invalid(
             "--plan",
             "expected `plan` to be called for --plan: it prints jobs and trains nothing",
@@ -395,52 +405,62 @@ pub fn plan(args: &ReproduceOptions) -> Result<Vec<String>> {
 }
 
 /// The `reproduce` command of `row` with `seed` and `flag`, repeating the options of `args`
-/// that decide the run's folder or data.
+/// that decide the run's folder or data ([`job_args`], each word quoted for a shell).
 fn job_command(args: &ReproduceOptions, row: &str, seed: u64, flag: &str) -> String {
-    let mut command =
-        format!("monodepth-repro reproduce {} --profile {}", shell_word(row), args.profile.name());
+    let words: Vec<String> =
+        job_args(args, row, seed, flag).iter().map(|w| shell_word(w)).collect();
+    format!("monodepth-repro {}", words.join(" "))
+}
+
+/// The arguments after the program's name of the `reproduce` command that trains `row` with
+/// `seed` and `flag` (`--resume` or `--force`) as `args` would: every option that decides the
+/// run's folder or data, spelled as the command line reads it (the binary's tests parse them
+/// back into `args`).
+pub fn job_args(args: &ReproduceOptions, row: &str, seed: u64, flag: &str) -> Vec<String> {
+    let mut words: Vec<String> =
+        ["reproduce", row, "--profile", args.profile.name()].map(String::from).into();
+    let mut option = |name: &str, value: String| words.extend([name.to_string(), value]);
     if seed != DEFAULT_RUN_SEED {
-        command += &format!(" --seed {seed}");
+        option("--seed", seed.to_string());
     }
     if let Some(steps) = args.steps {
-        command += &format!(" --steps {steps}");
+        option("--steps", steps.to_string());
     }
     if let Some(every) = args.curve_every {
-        command += &format!(" --curve-every {every}");
+        option("--curve-every", every.to_string());
     }
     if !args.signal.is_self_supervised() {
-        command += &format!(" --reference {}", args.signal.name());
+        option("--reference", args.signal.name().to_string());
     }
     if let Some(data) = &args.data {
-        command += &format!(" --data {}", shell_word(&data.display().to_string()));
+        option("--data", data.display().to_string());
     }
     if let Some(split) = &args.split {
-        command += &format!(" --split {}", shell_word(split));
+        option("--split", split.clone());
     }
     if !args.image_format.is_png() {
-        command += &format!(" --ext {}", args.image_format.extension());
+        option("--ext", args.image_format.extension().to_string());
     }
     if let Some((width, height)) = args.resolution {
-        command += &format!(" --resolution {width}x{height}");
+        option("--resolution", format!("{width}x{height}"));
     }
     if let Some(batch_size) = args.batch_size {
-        command += &format!(" --batch-size {batch_size}");
+        option("--batch-size", batch_size.to_string());
     }
-    for (flag, path) in [
-        ("--encoder-weights", &args.encoder_weights),
-        ("--pose-encoder-weights", &args.pose_encoder_weights),
-    ] {
-        if let Some(path) = path {
-            command += &format!(" {flag} {}", shell_word(&path.display().to_string()));
-        }
+    if let Some(path) = &args.encoder_weights {
+        option("--encoder-weights", path.display().to_string());
+    }
+    if let Some(path) = &args.pose_encoder_weights {
+        option("--pose-encoder-weights", path.display().to_string());
     }
     if args.runs != std::path::Path::new("runs") {
-        command += &format!(" --runs {}", shell_word(&args.runs.display().to_string()));
+        option("--runs", args.runs.display().to_string());
     }
     if !args.device.is_cpu() {
-        command += &format!(" --device {}", args.device.name());
+        option("--device", args.device.name().to_string());
     }
-    command + " " + flag
+    words.push(flag.to_string());
+    words
 }
 
 /// `word` quoted for a POSIX shell when it holds anything but safe characters.

@@ -94,7 +94,7 @@ fn the_suggested_force_command_repeats_every_option_that_decides_the_run() {
         steps: Some(3),
         resume: false,
         force: false,
-        plan: false,
+        mode: monodepth_repro::train::reproduce::ReproduceMode::Train,
         seeds: 1,
         curve_every: None,
         ..ReproduceOptions::default()

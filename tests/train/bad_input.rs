@@ -42,7 +42,7 @@ fn reproduce_names_a_finished_run_of_another_configuration_instead_of_keeping_it
         steps: None,
         resume: true,
         force,
-        plan: false,
+        mode: monodepth_repro::train::reproduce::ReproduceMode::Train,
         seeds: 1,
         curve_every: None,
         ..ReproduceOptions::default()

@@ -8,7 +8,7 @@ use monodepth_repro::data::layout::ImageFormat;
 use monodepth_repro::data::profile::{DEFAULT_SEED, Profile, parse_resolution};
 use monodepth_repro::results::report::ReportOptions;
 use monodepth_repro::train::config::{DEFAULT_RUN_SEED, TrainProfile, TrainingSignal};
-use monodepth_repro::train::reproduce::ReproduceOptions;
+use monodepth_repro::train::reproduce::{ReproduceMode, ReproduceOptions};
 
 /// A training profile on the command line ([`TrainProfile`]).
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -195,7 +195,7 @@ impl From<ReproduceArgs> for ReproduceOptions {
             steps: a.steps,
             resume: a.resume,
             force: a.force,
-            plan: a.plan,
+            mode: if a.plan { ReproduceMode::Plan } else { ReproduceMode::Train },
             seeds: a.seeds,
             curve_every: a.curve_every,
             signal: a.reference.map_or(TrainingSignal::SelfSupervised, TrainingSignal::from),

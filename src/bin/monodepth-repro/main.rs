@@ -100,14 +100,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 "table {number}: expected 1; tables 2 and 3 come from training: run `reproduce --table {number} --profile mini`, then `report --profile mini`"
             )
         }
-        Command::Reproduce(args) if args.plan => {
-            for job in monodepth_repro::train::reproduce::plan(&args.into())? {
-                println!("{job}");
-            }
-            Ok(ExitCode::SUCCESS)
-        }
         Command::Reproduce(args) => {
-            monodepth_repro::train::reproduce::reproduce(&args.into())?;
+            use monodepth_repro::train::reproduce::{ReproduceMode, ReproduceOptions, plan};
+            let options = ReproduceOptions::from(args);
+            match options.mode {
+                ReproduceMode::Plan => {
+                    for job in plan(&options)? {
+                        println!("{job}");
+                    }
+                }
+                ReproduceMode::Train => monodepth_repro::train::reproduce::reproduce(&options)?,
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Report(args) => {
@@ -189,5 +192,67 @@ fn main() -> ExitCode {
                 .map_or(EXIT_BAD_INPUT, monodepth_repro::error::Error::exit_code);
             ExitCode::from(code)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use clap::Parser;
+    use monodepth_repro::backend::ComputeDevice;
+    use monodepth_repro::data::layout::ImageFormat;
+    use monodepth_repro::train::config::{TrainProfile, TrainingSignal};
+    use monodepth_repro::train::reproduce::{ReproduceMode, ReproduceOptions, job_args};
+
+    use super::{Cli, Command};
+
+    /// The options that `words` (after the program's name) parse into.
+    fn parsed(words: &[String]) -> ReproduceOptions {
+        let argv = std::iter::once("monodepth-repro".to_string()).chain(words.iter().cloned());
+        match Cli::try_parse_from(argv).unwrap_or_else(|e| panic!("{words:?}: {e}")).command {
+            Command::Reproduce(args) => ReproduceOptions::from(args),
+            _ => panic!("{words:?}: not a reproduce command"),
+        }
+    }
+
+    /// A job's command line, as the library spells it, is read back by this command line into
+    /// the options it was made from: the two spellings of the 13 options cannot drift apart.
+    #[test]
+    fn a_jobs_arguments_parse_back_into_its_options() {
+        let every = ReproduceOptions {
+            profile: TrainProfile::Smoke,
+            seed: 7,
+            data: Some(PathBuf::from("/data/kitti raw's")),
+            runs: PathBuf::from("elsewhere/runs"),
+            steps: Some(3),
+            curve_every: Some(2),
+            signal: TrainingSignal::ExactPoses,
+            split: Some("a.txt,b.txt,c.txt".to_string()),
+            image_format: ImageFormat::Jpeg,
+            resolution: Some((128, 64)),
+            batch_size: Some(2),
+            encoder_weights: Some(PathBuf::from("w/resnet18.pth")),
+            pose_encoder_weights: Some(PathBuf::from("w/pose.safetensors")),
+            device: ComputeDevice::Wgpu,
+            ..ReproduceOptions::default()
+        };
+        let supervised =
+            ReproduceOptions { signal: TrainingSignal::SupervisedDepth, ..Default::default() };
+        for options in [ReproduceOptions::default(), every, supervised] {
+            for (flag, resume, force) in [("--resume", true, false), ("--force", false, true)] {
+                let words = job_args(&options, "ResNet-50", options.seed, flag);
+                let expected = ReproduceOptions {
+                    rows: vec!["ResNet-50".to_string()],
+                    resume,
+                    force,
+                    mode: ReproduceMode::Train,
+                    ..options.clone()
+                };
+                assert_eq!(parsed(&words), expected, "{words:?}");
+            }
+        }
+        let plan = parsed(&["reproduce", "M3", "--plan", "--seeds", "3"].map(String::from));
+        assert_eq!((plan.mode, plan.seeds), (ReproduceMode::Plan, 3));
     }
 }
