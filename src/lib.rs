@@ -23,6 +23,7 @@
 //! | - | [`plots`] | the report's figures |
 //! | 4, data | [`data`] | the synthetic KITTI-like drives (renderer, ground truth) and the loader of KITTI raw |
 //! | - | [`backend`] | the burn devices the crate computes on (flex; ndarray, cuda, wgpu by feature) |
+//! | - | `kernel` | the scaffold of the crate's own kernels: backend dispatch, conversions, reflection, one autodiff op (crate-private) |
 //! | - | [`host`] | host tensors: shape and row-major f32 data between burn, goldens and evaluation |
 //! | - | [`error`] | the crate's one error type and its exit codes |
 //!
@@ -48,6 +49,7 @@ pub mod error;
 pub mod eval;
 pub mod experiment;
 pub mod host;
+pub(crate) mod kernel;
 pub mod nn;
 pub mod ops;
 pub mod plots;

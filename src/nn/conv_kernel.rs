@@ -21,16 +21,19 @@
 
 use burn::nn::PaddingConfig2d;
 use burn::nn::conv::Conv2d;
-use burn::tensor::{Tensor, TensorData};
-use burn_autodiff::Autodiff;
+use burn::tensor::Tensor;
+use burn_autodiff::NodeId;
 use burn_autodiff::checkpoint::base::Checkpointer;
-use burn_autodiff::checkpoint::strategy::NoCheckpointing;
 use burn_autodiff::grads::Gradients;
-use burn_autodiff::ops::{Backward, NodeGuard, Ops, OpsKind};
+use burn_autodiff::ops::{Backward, NodeGuard, Ops};
 use burn_flex::{Flex, FlexTensor};
 use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::Arc;
+
+use crate::kernel::{
+    AdTensor, Placed, contiguous, f32_slice, flex_tensor, from_plain, place, record,
+};
 
 /// Shapes and options of one call (groups are always 1 here).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -388,18 +391,6 @@ fn backward_values(
     (x_grad, weight_grad, bias_grad)
 }
 
-fn contiguous(t: &FlexTensor) -> FlexTensor {
-    if t.is_contiguous() { t.clone() } else { t.to_contiguous() }
-}
-
-fn slice(t: &FlexTensor) -> &[f32] {
-    t.as_slice::<f32>().expect("a contiguous f32 flex tensor")
-}
-
-fn tensor(values: Vec<f32>, shape: Vec<usize>) -> FlexTensor {
-    FlexTensor::from_data(TensorData::new(values, shape))
-}
-
 /// The forward pass on flex tensors, and the columns.
 fn forward(
     g: &Geometry,
@@ -408,12 +399,10 @@ fn forward(
     bias: Option<&FlexTensor>,
 ) -> (FlexTensor, Vec<f32>) {
     let (x, weight, bias) = (contiguous(x), contiguous(weight), bias.map(contiguous));
-    let (out, cols) = forward_values(g, slice(&x), slice(&weight), bias.as_ref().map(slice));
-    (tensor(out, vec![g.batch, g.channels_out, g.out[0], g.out[1]]), cols)
+    let (out, cols) =
+        forward_values(g, f32_slice(&x), f32_slice(&weight), bias.as_ref().map(f32_slice));
+    (flex_tensor(out, vec![g.batch, g.channels_out, g.out[0], g.out[1]]), cols)
 }
-
-type NodeId = burn_autodiff::NodeId;
-type AdTensor = <Autodiff<Flex> as burn::backend::BackendTypes>::FloatTensorPrimitive;
 
 #[derive(Debug, Clone)]
 struct ConvState {
@@ -433,11 +422,11 @@ fn gradients(
     let weight = contiguous(&checkpointer.retrieve_node_output::<FlexTensor>(state.weight));
     let grad = contiguous(&grad);
     let (x_grad, weight_grad, bias_grad) =
-        backward_values(&g, &state.columns, slice(&weight), slice(&grad));
+        backward_values(&g, &state.columns, f32_slice(&weight), f32_slice(&grad));
     [
-        tensor(x_grad, vec![g.batch, g.channels, g.height, g.width]),
-        tensor(weight_grad, vec![g.channels_out, g.channels, g.kernel[0], g.kernel[1]]),
-        tensor(bias_grad, vec![g.channels_out]),
+        flex_tensor(x_grad, vec![g.batch, g.channels, g.height, g.width]),
+        flex_tensor(weight_grad, vec![g.channels_out, g.channels, g.kernel[0], g.kernel[1]]),
+        flex_tensor(bias_grad, vec![g.channels_out]),
     ]
 }
 
@@ -464,29 +453,26 @@ impl<const N: usize> Backward<Flex, N> for ConvBackward<N> {
     }
 }
 
-/// The convolution on autodiff tensors, recorded as one op with `N` parents.
+/// The convolution on autodiff tensors, recorded as one op with `N` parents (x, weight and,
+/// for `N = 3`, the bias).
 fn tracked<const N: usize>(
     g: Geometry,
     x: &AdTensor,
     weight: &AdTensor,
     bias: Option<&AdTensor>,
     nodes: [NodeGuard; N],
-) -> AdTensor {
+) -> Tensor<4> {
     let bias_value = bias.map(|b| b.primitive());
-    match ConvBackward::<N>.prepare::<NoCheckpointing>(nodes).compute_bound().stateful() {
-        OpsKind::Tracked(mut prep) => {
-            let (out, columns) = forward(&g, x.primitive(), weight.primitive(), bias_value);
-            let state = ConvState {
-                weight: prep.checkpoint(weight),
-                columns: Arc::new(columns),
-                geometry: g,
-            };
-            prep.finish(state, out)
-        }
-        OpsKind::UnTracked(prep) => {
-            prep.finish(forward(&g, x.primitive(), weight.primitive(), bias_value).0)
-        }
-    }
+    record(
+        ConvBackward::<N>,
+        nodes,
+        || forward(&g, x.primitive(), weight.primitive(), bias_value),
+        |checkpoint, columns| ConvState {
+            weight: checkpoint(weight),
+            columns: Arc::new(columns),
+            geometry: g,
+        },
+    )
 }
 
 /// burn's `Same` padding of one dimension: the output has `ceil(n / stride)` elements, the
@@ -546,32 +532,16 @@ pub fn conv2d(conv: &Conv2d, x: Tensor<4>) -> Tensor<4> {
         return conv.forward(x);
     };
     let bias = conv.bias.as_ref().map(|b| b.val());
-    type Ad = Autodiff<Flex>;
-    let autodiff = (
-        x.clone().try_into_primitive::<Ad>(),
-        weight.clone().try_into_primitive::<Ad>(),
-        bias.clone().map(|b| b.try_into_primitive::<Ad>()),
-    );
-    match autodiff {
-        (Ok(tx), Ok(tw), None) => {
-            let out = tracked(g, &tx, &tw, None, [tx.node(), tw.node()]);
-            return Tensor::from_primitive::<Ad>(out);
+    match (place(&x), place(&weight), bias.as_ref().map(place)) {
+        (Placed::Tracked(tx), Placed::Tracked(tw), None) => {
+            tracked(g, &tx, &tw, None, [tx.node(), tw.node()])
         }
-        (Ok(tx), Ok(tw), Some(Ok(tb))) => {
-            let out = tracked(g, &tx, &tw, Some(&tb), [tx.node(), tw.node(), tb.node()]);
-            return Tensor::from_primitive::<Ad>(out);
+        (Placed::Tracked(tx), Placed::Tracked(tw), Some(Placed::Tracked(tb))) => {
+            tracked(g, &tx, &tw, Some(&tb), [tx.node(), tw.node(), tb.node()])
         }
-        _ => {}
-    }
-    let plain = (
-        x.clone().try_into_primitive::<Flex>(),
-        weight.try_into_primitive::<Flex>(),
-        bias.map(|b| b.try_into_primitive::<Flex>()),
-    );
-    match plain {
-        (Ok(px), Ok(pw), None) => Tensor::from_primitive::<Flex>(forward(&g, &px, &pw, None).0),
-        (Ok(px), Ok(pw), Some(Ok(pb))) => {
-            Tensor::from_primitive::<Flex>(forward(&g, &px, &pw, Some(&pb)).0)
+        (Placed::Plain(px), Placed::Plain(pw), None) => from_plain(forward(&g, &px, &pw, None).0),
+        (Placed::Plain(px), Placed::Plain(pw), Some(Placed::Plain(pb))) => {
+            from_plain(forward(&g, &px, &pw, Some(&pb)).0)
         }
         _ => conv.forward(x),
     }

@@ -15,13 +15,13 @@
 //! (channels, taps, pixels ascending), so results do not depend on the thread count.
 
 use burn::tensor::{Device, Tensor, TensorData};
-use burn_autodiff::Autodiff;
 use burn_autodiff::checkpoint::base::Checkpointer;
-use burn_autodiff::checkpoint::strategy::NoCheckpointing;
 use burn_autodiff::grads::Gradients;
-use burn_autodiff::ops::{Backward, Ops, OpsKind};
+use burn_autodiff::ops::{Backward, Ops};
 use burn_flex::{Flex, FlexTensor};
 use rayon::prelude::*;
+
+use crate::kernel::{AdTensor, Placed, from_plain, place, record, to_plain};
 
 use super::deformable::{check_shapes, deform_conv2d_composed};
 
@@ -192,11 +192,11 @@ fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
 }
 
 fn flex(t: FlexTensor) -> Tensor<4> {
-    Tensor::from_primitive::<Flex>(t)
+    from_plain(t)
 }
 
 fn unflex(t: Tensor<4>) -> FlexTensor {
-    t.try_into_primitive::<Flex>().expect("a flex tensor")
+    to_plain(t)
 }
 
 /// [`columns`] as a `[B, C taps, P]` tensor on `device`.
@@ -341,40 +341,20 @@ pub fn deform_conv2d_shared_corners(
         padding,
         dilation,
     };
-    type Ad = Autodiff<Flex>;
-    let tracked = (
-        x.clone().try_into_primitive::<Ad>(),
-        offset.clone().try_into_primitive::<Ad>(),
-        weight.clone().try_into_primitive::<Ad>(),
-    );
-    if let (Ok(x), Ok(offset), Ok(weight)) = tracked {
-        let output = |x: &FlexTensor, offset: &FlexTensor, weight: &FlexTensor| {
-            unflex(forward(&g, flex(x.clone()), flex(offset.clone()), flex(weight.clone())))
-        };
-        let out = match DeformableBackward
-            .prepare::<NoCheckpointing>([x.node(), offset.node(), weight.node()])
-            .compute_bound()
-            .stateful()
-        {
-            OpsKind::Tracked(mut prep) => {
-                let state =
-                    (prep.checkpoint(&x), prep.checkpoint(&offset), prep.checkpoint(&weight), g);
-                let out = output(x.primitive(), offset.primitive(), weight.primitive());
-                prep.finish(state, out)
-            }
-            OpsKind::UnTracked(prep) => {
-                prep.finish(output(x.primitive(), offset.primitive(), weight.primitive()))
-            }
-        };
-        return Tensor::from_primitive::<Ad>(out);
-    }
-    let plain = (
-        x.clone().try_into_primitive::<Flex>(),
-        offset.clone().try_into_primitive::<Flex>(),
-        weight.clone().try_into_primitive::<Flex>(),
-    );
-    match plain {
-        (Ok(x), Ok(offset), Ok(weight)) => forward(&g, flex(x), flex(offset), flex(weight)),
+    match (place(&x), place(&offset), place(&weight)) {
+        (Placed::Tracked(tx), Placed::Tracked(to), Placed::Tracked(tw)) => {
+            let output = || {
+                let plain = |t: &AdTensor| flex(t.primitive().clone());
+                (unflex(forward(&g, plain(&tx), plain(&to), plain(&tw))), ())
+            };
+            let state = |checkpoint: &mut dyn FnMut(&AdTensor) -> _, ()| {
+                (checkpoint(&tx), checkpoint(&to), checkpoint(&tw), g)
+            };
+            record(DeformableBackward, [tx.node(), to.node(), tw.node()], output, state)
+        }
+        (Placed::Plain(px), Placed::Plain(po), Placed::Plain(pw)) => {
+            forward(&g, flex(px), flex(po), flex(pw))
+        }
         _ => deform_conv2d_composed(x, offset, weight, None, stride, padding, dilation),
     }
 }

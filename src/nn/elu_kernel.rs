@@ -9,14 +9,14 @@
 //! element: `g` where `x > 0`, else `(g alpha) exp(min(x, 0))`, the same products in the same
 //! order.
 
-use burn::tensor::{Tensor, TensorData};
-use burn_autodiff::Autodiff;
+use burn::tensor::Tensor;
 use burn_autodiff::checkpoint::base::Checkpointer;
-use burn_autodiff::checkpoint::strategy::NoCheckpointing;
 use burn_autodiff::grads::Gradients;
-use burn_autodiff::ops::{Backward, Ops, OpsKind};
+use burn_autodiff::ops::{Backward, Ops};
 use burn_flex::{Flex, FlexTensor};
 use rayon::prelude::*;
+
+use crate::kernel::{Placed, f32_values, from_plain, place, record, register, to_plain};
 
 /// `alpha (exp(min(x, 0)) - 1)` where `x <= 0`, `x` elsewhere, and `exp(min(x, 0))`, on
 /// plain tensors (the composition of [`super::decoder::elu`]).
@@ -25,10 +25,6 @@ pub fn composed(x: Tensor<4>, alpha: f64) -> (Tensor<4>, Tensor<4>) {
     let exp = x.clone().clamp_max(0.0).exp();
     let negative = exp.clone().sub_scalar(1.0).mul_scalar(alpha);
     (negative.mask_where(positive, x), exp)
-}
-
-fn values(t: &FlexTensor) -> Vec<f32> {
-    t.to_contiguous().as_slice::<f32>().expect("an f32 flex tensor").to_vec()
 }
 
 #[derive(Debug)]
@@ -50,7 +46,7 @@ impl Backward<Flex, 1> for EluBackward {
         let Some(node) = parent else { return };
         let EluState { x, exp, alpha } = ops.state;
         let shape = x.layout().shape().to_vec();
-        let (x, exp, mut grad) = (values(&x), values(&exp), values(&grad));
+        let (x, exp, mut grad) = (f32_values(&x), f32_values(&exp), f32_values(&grad));
         grad.par_chunks_mut(1 << 14).enumerate().for_each(|(chunk, g)| {
             let start = chunk << 14;
             for (i, g) in g.iter_mut().enumerate() {
@@ -59,31 +55,21 @@ impl Backward<Flex, 1> for EluBackward {
                 }
             }
         });
-        grads.register::<Flex>(node.id, FlexTensor::from_data(TensorData::new(grad, shape)));
+        register(grads, node.id, grad, shape);
     }
 }
 
 /// ELU with the composition's values and gradients in one autodiff op on flex autodiff; any
 /// other tensor takes the composition itself. See [`super::decoder::elu`] for the formula.
 pub fn elu(x: Tensor<4>, alpha: f64) -> Tensor<4> {
-    type Ad = Autodiff<Flex>;
-    let tracked = match x.clone().try_into_primitive::<Ad>() {
-        Ok(tracked) => tracked,
-        Err(_) => return composed(x, alpha).0,
+    let Placed::Tracked(tracked) = place(&x) else {
+        return composed(x, alpha).0;
     };
-    let forward = |x: &FlexTensor| {
-        let (y, exp) = composed(Tensor::from_primitive::<Flex>(x.clone()), alpha);
-        let flex = |t: Tensor<4>| t.try_into_primitive::<Flex>().expect("a flex tensor");
-        (flex(y), flex(exp))
+    let forward = || {
+        let (y, exp) = composed(from_plain(tracked.primitive().clone()), alpha);
+        (to_plain(y), to_plain(exp))
     };
-    let out =
-        match EluBackward.prepare::<NoCheckpointing>([tracked.node()]).compute_bound().stateful() {
-            OpsKind::Tracked(prep) => {
-                let (y, exp) = forward(tracked.primitive());
-                let state = EluState { x: tracked.primitive().clone(), exp, alpha: alpha as f32 };
-                prep.finish(state, y)
-            }
-            OpsKind::UnTracked(prep) => prep.finish(forward(tracked.primitive()).0),
-        };
-    Tensor::from_primitive::<Ad>(out)
+    let x = tracked.primitive().clone();
+    let state = |_: &mut dyn FnMut(&_) -> _, exp| EluState { x, exp, alpha: alpha as f32 };
+    record(EluBackward, [tracked.node()], forward, state)
 }

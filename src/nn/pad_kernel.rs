@@ -10,32 +10,15 @@
 //! Each channel plane is one rayon task; an input element sums its padded copies in
 //! ascending order of the output index.
 
+use burn::tensor::Tensor;
 use burn::tensor::ops::PadMode;
-use burn::tensor::{Tensor, TensorData};
-use burn_autodiff::Autodiff;
 use burn_autodiff::checkpoint::base::Checkpointer;
-use burn_autodiff::checkpoint::strategy::NoCheckpointing;
 use burn_autodiff::grads::Gradients;
-use burn_autodiff::ops::{Backward, Ops, OpsKind};
-use burn_flex::{Flex, FlexTensor};
+use burn_autodiff::ops::{Backward, Ops};
+use burn_flex::Flex;
 use rayon::prelude::*;
 
-/// The reflected index of `i - pad` in `0..n` (`-1 -> 1`, `n -> n - 2`).
-fn reflect(i: usize, pad: usize, n: usize) -> usize {
-    let position = i as isize - pad as isize;
-    let reflected = if position < 0 {
-        -position
-    } else if position >= n as isize {
-        2 * (n as isize - 1) - position
-    } else {
-        position
-    };
-    reflected as usize
-}
-
-fn values(t: &FlexTensor) -> Vec<f32> {
-    t.to_contiguous().as_slice::<f32>().expect("an f32 flex tensor").to_vec()
-}
+use crate::kernel::{Placed, f32_values, flex_tensor, place, record, reflect, register};
 
 fn pad_planes(x: &[f32], [h, w]: [usize; 2], pad: usize) -> Vec<f32> {
     let (ho, wo) = (h + 2 * pad, w + 2 * pad);
@@ -76,11 +59,8 @@ impl Backward<Flex, 1> for PadBackward {
         let [parent] = ops.parents;
         let Some(node) = parent else { return };
         let ([b, c, h, w], pad) = ops.state;
-        let folded = fold_planes(&values(&grad), [h, w], pad);
-        grads.register::<Flex>(
-            node.id,
-            FlexTensor::from_data(TensorData::new(folded, vec![b, c, h, w])),
-        );
+        let folded = fold_planes(&f32_values(&grad), [h, w], pad);
+        register(grads, node.id, folded, vec![b, c, h, w]);
     }
 }
 
@@ -110,20 +90,13 @@ pub fn reflect_pad(x: Tensor<4>, pad: usize) -> Tensor<4> {
         pad < dims[2] && pad < dims[3],
         "reflect_pad: the padding {pad} must be smaller than the height and width of {dims:?}"
     );
-    type Ad = Autodiff<Flex>;
-    let tracked = match x.clone().try_into_primitive::<Ad>() {
-        Ok(tracked) => tracked,
-        Err(_) => return x.pad((pad, pad, pad, pad), PadMode::Reflect),
+    let Placed::Tracked(tracked) = place(&x) else {
+        return x.pad((pad, pad, pad, pad), PadMode::Reflect);
     };
     let [b, c, h, w] = dims;
-    let forward = |x: &FlexTensor| {
-        let padded = pad_planes(&values(x), [h, w], pad);
-        FlexTensor::from_data(TensorData::new(padded, vec![b, c, h + 2 * pad, w + 2 * pad]))
+    let forward = || {
+        let padded = pad_planes(&f32_values(tracked.primitive()), [h, w], pad);
+        (flex_tensor(padded, vec![b, c, h + 2 * pad, w + 2 * pad]), ())
     };
-    let out =
-        match PadBackward.prepare::<NoCheckpointing>([tracked.node()]).compute_bound().stateful() {
-            OpsKind::Tracked(prep) => prep.finish((dims, pad), forward(tracked.primitive())),
-            OpsKind::UnTracked(prep) => prep.finish(forward(tracked.primitive())),
-        };
-    Tensor::from_primitive::<Ad>(out)
+    record(PadBackward, [tracked.node()], forward, |_, ()| (dims, pad))
 }

@@ -29,14 +29,14 @@
 //! results do not depend on the thread count.
 
 use burn::tensor::{DType, Device, Tensor, TensorData};
-use burn_autodiff::Autodiff;
 use burn_autodiff::NodeId;
 use burn_autodiff::checkpoint::base::Checkpointer;
-use burn_autodiff::checkpoint::strategy::NoCheckpointing;
 use burn_autodiff::grads::Gradients;
-use burn_autodiff::ops::{Backward, Ops, OpsKind};
+use burn_autodiff::ops::{Backward, Ops};
 use burn_flex::{Flex, FlexTensor};
 use rayon::prelude::*;
+
+use crate::kernel::{AdTensor, Placed, place, record};
 
 use super::check;
 use super::photometric::{PhotometricMix, SSIM_C1, SSIM_C2, photometric_error};
@@ -61,15 +61,9 @@ impl Geometry {
 }
 
 /// The unpadded index of padded index `p` (`0..n + 2`) under reflection padding of 1:
-/// `-1 -> 1` and `n -> n - 2` (the edge is not repeated).
+/// `-1 -> 1` and `n -> n - 2` (the edge is not repeated; [`crate::kernel::reflect`]).
 fn reflect(p: usize, n: usize) -> usize {
-    if p == 0 {
-        1
-    } else if p == n + 1 {
-        n - 2
-    } else {
-        p - 1
-    }
+    crate::kernel::reflect(p, 1, n)
 }
 
 /// For every output index `r` of an axis of length `n`, the three unpadded indices its 3x3
@@ -471,10 +465,8 @@ pub fn photometric_error_fused(
     if pred.dtype() != DType::F32 || target.dtype() != DType::F32 {
         return photometric_error(pred, target, mix);
     }
-    type Ad = Autodiff<Flex>;
-    let tracked =
-        (pred.clone().try_into_primitive::<Ad>(), target.clone().try_into_primitive::<Ad>());
-    let (Ok(pred_ad), Ok(target_ad)) = tracked else {
+    let (Placed::Tracked(pred_ad), Placed::Tracked(target_ad)) = (place(&pred), place(&target))
+    else {
         return photometric_error(pred, target, mix);
     };
     let [batch, channels, height, width] = pred.dims();
@@ -486,22 +478,14 @@ pub fn photometric_error_fused(
         alpha: alpha as f32,
         beta: (1.0 - alpha) as f32,
     };
-    let output = |pred: &FlexTensor, target: &FlexTensor| {
+    let output = || {
+        let (pred, target) = (pred_ad.primitive(), target_ad.primitive());
         let out = forward(&g, &host(pred.clone()), &host(target.clone()));
         let device = Tensor::<4>::from_primitive::<Flex>(pred.clone()).device();
-        unhost(&g, out, 1, &device)
+        (unhost(&g, out, 1, &device), ())
     };
-    let out = match PhotometricBackward
-        .prepare::<NoCheckpointing>([pred_ad.node(), target_ad.node()])
-        .compute_bound()
-        .stateful()
-    {
-        OpsKind::Tracked(mut prep) => {
-            let state = (prep.checkpoint(&pred_ad), prep.checkpoint(&target_ad), g);
-            let out = output(pred_ad.primitive(), target_ad.primitive());
-            prep.finish(state, out)
-        }
-        OpsKind::UnTracked(prep) => prep.finish(output(pred_ad.primitive(), target_ad.primitive())),
+    let state = |checkpoint: &mut dyn FnMut(&AdTensor) -> NodeId, ()| {
+        (checkpoint(&pred_ad), checkpoint(&target_ad), g)
     };
-    Tensor::from_primitive::<Ad>(out)
+    record(PhotometricBackward, [pred_ad.node(), target_ad.node()], output, state)
 }
