@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::backend::ComputeDevice;
-use crate::experiment::{DepthEncoder, ExperimentRow, Representation};
+use crate::experiment::{DepthEncoder, ExperimentRow, Occlusion, Representation};
 use crate::nn::pose::BRIGHTNESS_SCALE;
 use crate::nn::{BrightnessHead, DepthHead, EncoderKind, UncertaintyChannel};
 use crate::ops::geometry::CornerAlignment;
@@ -129,12 +129,8 @@ fn pair_range((min, max): (f64, f64)) -> DepthRange {
 impl From<TrainConfig> for ConfigFile {
     fn from(c: TrainConfig) -> ConfigFile {
         let plan = c.plan;
-        let (range, depth_clamp) = match plan.representation {
-            DepthRepresentation::ScaledDisparity { range } => (range, None),
-            DepthRepresentation::Disparity { clamp } | DepthRepresentation::Softplus { clamp } => {
-                (DEFAULT_DEPTH_RANGE, clamp.map(range_pair))
-            }
-        };
+        let (range, depth_clamp) = representation_to_file(plan.representation);
+        let (brightness_weight, brightness_scale) = brightness_to_file(plan.brightness);
         let loss = LossConfig {
             scales: plan.scales,
             ssim_weight: plan.photometric.ssim_weight(),
@@ -143,18 +139,9 @@ impl From<TrainConfig> for ConfigFile {
             max_depth: range.max,
             depth_clamp,
             variance_weight: plan.regularisers.variance_weight,
-            brightness_weight: match plan.brightness {
-                BrightnessTerm::Affine { weight, .. } => Some(weight),
-                BrightnessTerm::Off => None,
-            },
-            brightness_scale: match plan.brightness {
-                BrightnessTerm::Affine { scale, .. } if scale != BRIGHTNESS_SCALE => Some(scale),
-                _ => None,
-            },
-            dw_ssim: match plan.photometric {
-                PhotometricTerm::DepthWeightedSsim { c2, epsilon, .. } => Some((c2, epsilon)),
-                PhotometricTerm::SsimAndL1 { .. } => None,
-            },
+            brightness_weight,
+            brightness_scale,
+            dw_ssim: photometric_to_file(plan.photometric),
             uncertainty: match plan.uncertainty {
                 UncertaintyTerm::On(form) => Some(form),
                 UncertaintyTerm::Off => None,
@@ -163,10 +150,7 @@ impl From<TrainConfig> for ConfigFile {
                 AutoMasking::On { tie_noise_std } => Some(tie_noise_std),
                 AutoMasking::Off => None,
             },
-            occluded_penalty: match plan.occlusion {
-                OcclusionHandling::Both { penalty } => penalty,
-                _ => OCCLUDED_PENALTY,
-            },
+            occluded_penalty: occlusion_to_file(plan.occlusion),
             motion: match plan.motion {
                 MotionTerm::On(schedule) => Some(schedule),
                 MotionTerm::Off => None,
@@ -202,6 +186,147 @@ impl From<TrainConfig> for ConfigFile {
     }
 }
 
+// Each axis of the loss as `config.json` spells it, its writer beside its reader: the switch
+// in `settings` (written by `LossPlan::settings`) and the constants in `loss`.
+
+/// Representation: `loss.min_depth`/`max_depth` (scaled disparity's range) and
+/// `loss.depth_clamp` (plain disparity's and softplus's clamp).
+fn representation_to_file(r: DepthRepresentation) -> (DepthRange, Option<(f64, f64)>) {
+    match r {
+        DepthRepresentation::ScaledDisparity { range } => (range, None),
+        DepthRepresentation::Disparity { clamp } | DepthRepresentation::Softplus { clamp } => {
+            (DEFAULT_DEPTH_RANGE, clamp.map(range_pair))
+        }
+    }
+}
+
+fn representation_from_file(
+    representation: Representation,
+    l: &LossConfig,
+) -> Result<DepthRepresentation, String> {
+    Ok(match (representation, l.depth_clamp) {
+        (Representation::Disparity, clamp) => {
+            DepthRepresentation::Disparity { clamp: clamp.map(pair_range) }
+        }
+        (Representation::Softplus, clamp) => {
+            DepthRepresentation::Softplus { clamp: clamp.map(pair_range) }
+        }
+        (Representation::ScaledDisparity, None) => DepthRepresentation::ScaledDisparity {
+            range: DepthRange { min: l.min_depth, max: l.max_depth },
+        },
+        (Representation::ScaledDisparity, Some(_)) => {
+            return Err("scaled disparity is bounded by construction: expected \
+                        `loss.depth_clamp` null, found a value"
+                .into());
+        }
+    })
+}
+
+/// Photometric term: `settings.dw_ssim` and `loss.dw_ssim` (`(c2, epsilon)`), with
+/// `loss.ssim_weight`.
+fn photometric_to_file(p: PhotometricTerm) -> Option<(f64, f64)> {
+    match p {
+        PhotometricTerm::DepthWeightedSsim { c2, epsilon, .. } => Some((c2, epsilon)),
+        PhotometricTerm::SsimAndL1 { .. } => None,
+    }
+}
+
+fn photometric_from_file(s: &ExperimentRow, l: &LossConfig) -> Result<PhotometricTerm, String> {
+    Ok(match paired(s.dw_ssim, l.dw_ssim, "dw_ssim", "dw_ssim")? {
+        Some((c2, epsilon)) => {
+            PhotometricTerm::DepthWeightedSsim { ssim_weight: l.ssim_weight, c2, epsilon }
+        }
+        None => PhotometricTerm::SsimAndL1 { ssim_weight: l.ssim_weight },
+    })
+}
+
+/// Brightness transform: `settings.brightness_transform`, `loss.brightness_weight`, and
+/// `loss.brightness_scale` when it is not [`BRIGHTNESS_SCALE`].
+fn brightness_to_file(b: BrightnessTerm) -> (Option<f64>, Option<f64>) {
+    match b {
+        BrightnessTerm::Affine { weight, scale } => {
+            (Some(weight), Some(scale).filter(|&scale| scale != BRIGHTNESS_SCALE))
+        }
+        BrightnessTerm::Off => (None, None),
+    }
+}
+
+fn brightness_from_file(s: &ExperimentRow, l: &LossConfig) -> Result<BrightnessTerm, String> {
+    let weight = paired(
+        s.brightness_transform,
+        l.brightness_weight,
+        "brightness_weight",
+        "brightness_transform",
+    )?;
+    Ok(match weight {
+        Some(weight) => {
+            BrightnessTerm::Affine { weight, scale: l.brightness_scale.unwrap_or(BRIGHTNESS_SCALE) }
+        }
+        None if l.brightness_scale.is_some() => {
+            return Err("`loss.brightness_scale` without a brightness transform: expected \
+                        it null, found a value"
+                .into());
+        }
+        None => BrightnessTerm::Off,
+    })
+}
+
+/// Occlusion: `settings.occlusion` and `loss.occluded_penalty` (M+D's; the same value on the
+/// other rows).
+fn occlusion_to_file(o: OcclusionHandling) -> f64 {
+    match o {
+        OcclusionHandling::Both { penalty } => penalty,
+        _ => OCCLUDED_PENALTY,
+    }
+}
+
+fn occlusion_from_file(occlusion: Occlusion, l: &LossConfig) -> OcclusionHandling {
+    match occlusion {
+        Occlusion::None => OcclusionHandling::Average,
+        Occlusion::MinReprojection => OcclusionHandling::MinReprojection,
+        Occlusion::DepthConsistency => OcclusionHandling::DepthConsistency,
+        Occlusion::Both => OcclusionHandling::Both { penalty: l.occluded_penalty },
+    }
+}
+
+/// The whole plan from `settings` and `loss`: each axis's reader, and the switches whose
+/// constants are one optional field each (auto-mask, uncertainty, motion map).
+fn plan_from_file(s: &ExperimentRow, l: &LossConfig) -> Result<LossPlan, String> {
+    // The axes are read in a fixed order (representation, photometric, brightness, occlusion,
+    // auto-mask, uncertainty, motion): a file with several disagreements names the first.
+    let representation = representation_from_file(s.representation, l)?;
+    let photometric = photometric_from_file(s, l)?;
+    let brightness = brightness_from_file(s, l)?;
+    let occlusion = occlusion_from_file(s.occlusion, l);
+    let auto_mask = match paired(s.auto_mask, l.auto_mask_noise, "auto_mask_noise", "auto_mask")? {
+        Some(tie_noise_std) => AutoMasking::On { tie_noise_std },
+        None => AutoMasking::Off,
+    };
+    let uncertainty = match paired(s.uncertainty, l.uncertainty, "uncertainty", "uncertainty")? {
+        Some(form) => UncertaintyTerm::On(form),
+        None => UncertaintyTerm::Off,
+    };
+    let motion = match paired(s.motion_map, l.motion, "motion", "motion_map")? {
+        Some(schedule) => MotionTerm::On(schedule),
+        None => MotionTerm::Off,
+    };
+    Ok(LossPlan {
+        scales: l.scales,
+        representation,
+        photometric,
+        brightness,
+        occlusion,
+        auto_mask,
+        uncertainty,
+        motion,
+        regularisers: Regularisers {
+            smoothness_weight: l.smoothness_weight,
+            variance_weight: l.variance_weight,
+        },
+        alignment: l.alignment,
+    })
+}
+
 /// Both `Some` or both `None`: a switch and its constants.
 fn paired<T>(switch: bool, value: Option<T>, field: &str, name: &str) -> Result<Option<T>, String> {
     match (switch, value) {
@@ -231,124 +356,54 @@ impl<'de> Deserialize<'de> for TrainConfig {
     }
 }
 
+/// The parts of `f` beside the loss agree with its settings and plan: the encoder, the heads
+/// the plan needs, the depth head's start, the translation scale, the warm-up starts.
+fn check_file(f: &ConfigFile, plan: &LossPlan) -> Result<(), String> {
+    if f.settings.depth_encoder != depth_encoder_of(f.encoder) {
+        return Err(format!(
+            "expected `settings.depth_encoder` to name `encoder` ({:?}), found {:?}",
+            f.encoder, f.settings.depth_encoder
+        ));
+    }
+    let heads = (f.depth_head, f.uncertainty_channel, f.brightness_head);
+    let needed =
+        (plan.representation.depth_head(), plan.uncertainty_channel(), plan.brightness_head());
+    if heads != needed {
+        return Err(format!(
+            "expected the heads the settings need {needed:?} \
+             (depth_head, uncertainty_channel, brightness_head), found {heads:?}"
+        ));
+    }
+    if let Some(start) = f.depth_head_start
+        && (f.depth_head != DepthHead::Sigmoid || !(start > 0.0 && start < 1.0))
+    {
+        return Err(format!(
+            "expected `depth_head_start` in (0, 1) with a Sigmoid depth head, found \
+             {start} with {:?}",
+            f.depth_head
+        ));
+    }
+    if let Some(factor) = f.translation_scale
+        && !(factor.is_finite() && factor > 0.0)
+    {
+        return Err(format!("expected a finite positive `translation_scale`, found {factor}"));
+    }
+    if f.encoder_init == EncoderInit::WarmUp && !matches!(f.pose_init, PoseInit::WarmUp { .. }) {
+        return Err(format!(
+            "expected `pose_init` to name the warm-up that `encoder_init` \"warm_up\" starts \
+             the depth encoder from, found {:?}",
+            f.pose_init
+        ));
+    }
+    Ok(())
+}
+
 impl TryFrom<ConfigFile> for TrainConfig {
     type Error = String;
 
     fn try_from(f: ConfigFile) -> Result<TrainConfig, String> {
-        let (s, l) = (f.settings, f.loss);
-        let representation = match (s.representation, l.depth_clamp) {
-            (Representation::Disparity, clamp) => {
-                DepthRepresentation::Disparity { clamp: clamp.map(pair_range) }
-            }
-            (Representation::Softplus, clamp) => {
-                DepthRepresentation::Softplus { clamp: clamp.map(pair_range) }
-            }
-            (Representation::ScaledDisparity, None) => DepthRepresentation::ScaledDisparity {
-                range: DepthRange { min: l.min_depth, max: l.max_depth },
-            },
-            (Representation::ScaledDisparity, Some(_)) => {
-                return Err("scaled disparity is bounded by construction: expected \
-                            `loss.depth_clamp` null, found a value"
-                    .into());
-            }
-        };
-        let photometric = match paired(s.dw_ssim, l.dw_ssim, "dw_ssim", "dw_ssim")? {
-            Some((c2, epsilon)) => {
-                PhotometricTerm::DepthWeightedSsim { ssim_weight: l.ssim_weight, c2, epsilon }
-            }
-            None => PhotometricTerm::SsimAndL1 { ssim_weight: l.ssim_weight },
-        };
-        let brightness = match paired(
-            s.brightness_transform,
-            l.brightness_weight,
-            "brightness_weight",
-            "brightness_transform",
-        )? {
-            Some(weight) => BrightnessTerm::Affine {
-                weight,
-                scale: l.brightness_scale.unwrap_or(BRIGHTNESS_SCALE),
-            },
-            None if l.brightness_scale.is_some() => {
-                return Err("`loss.brightness_scale` without a brightness transform: expected \
-                            it null, found a value"
-                    .into());
-            }
-            None => BrightnessTerm::Off,
-        };
-        let occlusion = match s.occlusion {
-            crate::experiment::Occlusion::None => OcclusionHandling::Average,
-            crate::experiment::Occlusion::MinReprojection => OcclusionHandling::MinReprojection,
-            crate::experiment::Occlusion::DepthConsistency => OcclusionHandling::DepthConsistency,
-            crate::experiment::Occlusion::Both => {
-                OcclusionHandling::Both { penalty: l.occluded_penalty }
-            }
-        };
-        let auto_mask =
-            match paired(s.auto_mask, l.auto_mask_noise, "auto_mask_noise", "auto_mask")? {
-                Some(tie_noise_std) => AutoMasking::On { tie_noise_std },
-                None => AutoMasking::Off,
-            };
-        let uncertainty = match paired(s.uncertainty, l.uncertainty, "uncertainty", "uncertainty")?
-        {
-            Some(form) => UncertaintyTerm::On(form),
-            None => UncertaintyTerm::Off,
-        };
-        let motion = match paired(s.motion_map, l.motion, "motion", "motion_map")? {
-            Some(schedule) => MotionTerm::On(schedule),
-            None => MotionTerm::Off,
-        };
-        let plan = LossPlan {
-            scales: l.scales,
-            representation,
-            photometric,
-            brightness,
-            occlusion,
-            auto_mask,
-            uncertainty,
-            motion,
-            regularisers: Regularisers {
-                smoothness_weight: l.smoothness_weight,
-                variance_weight: l.variance_weight,
-            },
-            alignment: l.alignment,
-        };
-        if s.depth_encoder != depth_encoder_of(f.encoder) {
-            return Err(format!(
-                "expected `settings.depth_encoder` to name `encoder` ({:?}), found {:?}",
-                f.encoder, s.depth_encoder
-            ));
-        }
-        let heads = (f.depth_head, f.uncertainty_channel, f.brightness_head);
-        let needed =
-            (plan.representation.depth_head(), plan.uncertainty_channel(), plan.brightness_head());
-        if heads != needed {
-            return Err(format!(
-                "expected the heads the settings need {needed:?} \
-                 (depth_head, uncertainty_channel, brightness_head), found {heads:?}"
-            ));
-        }
-        if let Some(start) = f.depth_head_start
-            && (f.depth_head != DepthHead::Sigmoid || !(start > 0.0 && start < 1.0))
-        {
-            return Err(format!(
-                "expected `depth_head_start` in (0, 1) with a Sigmoid depth head, found \
-                 {start} with {:?}",
-                f.depth_head
-            ));
-        }
-        if let Some(factor) = f.translation_scale
-            && !(factor.is_finite() && factor > 0.0)
-        {
-            return Err(format!("expected a finite positive `translation_scale`, found {factor}"));
-        }
-        if f.encoder_init == EncoderInit::WarmUp && !matches!(f.pose_init, PoseInit::WarmUp { .. })
-        {
-            return Err(format!(
-                "expected `pose_init` to name the warm-up that `encoder_init` \"warm_up\" starts \
-                 the depth encoder from, found {:?}",
-                f.pose_init
-            ));
-        }
+        let plan = plan_from_file(&f.settings, &f.loss)?;
+        check_file(&f, &plan)?;
         Ok(TrainConfig {
             row: f.row,
             profile: f.profile,
