@@ -333,7 +333,7 @@ impl TrainConfig {
                 lr_drop_step,
                 lr_drop_factor: 0.1,
             },
-            plan: LossPlan::resolve(&s, loss_constants(profile, steps)),
+            plan: crate::train::axes::resolve_plan(&s, loss_constants(profile, steps)),
             signal: TrainingSignal::SelfSupervised,
             device: ComputeDevice::Cpu,
         })

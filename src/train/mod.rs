@@ -9,6 +9,7 @@
 //! | [`pretrained`] | ImageNet weights from a user's file for the depth and pose encoders |
 //! | [`model`] | depth encoder + decoder, pose net, motion net as one module |
 //! | [`oracle`] | ground-truth poses and depth of a synthetic batch (the diagnostic oracle) |
+//! | [`axes`] | each axis of the loss spelled once: its resolution, its `config.json` and golden-case forms |
 //! | [`plan`] | a row's loss resolved into one typed value per paper axis |
 //! | [`config_file`] | the `config.json` layout of a resolved configuration |
 //! | [`step`] | every network call of a step: the predictions the loss reads |
@@ -41,6 +42,7 @@
 //! time, thread count or hash order; every reduction over a large tensor goes dimension by
 //! dimension (see `docs/burn-notes.md`).
 
+pub mod axes;
 pub mod batches;
 pub mod checkpoint;
 pub mod choices;

@@ -9,11 +9,7 @@ use crate::nn::pose::BRIGHTNESS_SCALE;
 use crate::nn::{BrightnessHead, DepthHead, UncertaintyChannel};
 use crate::ops::depth_repr::{DEFAULT_MAX_DEPTH, DEFAULT_MIN_DEPTH};
 use crate::ops::geometry::CornerAlignment;
-use crate::ops::photometric::{DEFAULT_ALPHA, WEIGHT_EPSILON, WEIGHTED_SSIM_C2};
-use crate::train::loss_constants::{
-    MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, MotionConfig, OCCLUDED_PENALTY, SIGMA_OFFSET,
-    SIGMA_SCALE, UncertaintyConfig,
-};
+use crate::train::loss_constants::{MotionConfig, SIGMA_OFFSET, SIGMA_SCALE, UncertaintyConfig};
 
 /// Depth bounds `(min, max)` in the harness's units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -263,75 +259,6 @@ impl LossConstants {
 }
 
 impl LossPlan {
-    /// Resolves the loss of `row` with the profile's `constants`. The only reader of the
-    /// row's loss switches.
-    pub fn resolve(row: &ExperimentRow, constants: LossConstants) -> LossPlan {
-        let representation = match row.representation {
-            Representation::Disparity => {
-                DepthRepresentation::Disparity { clamp: Some(DEFAULT_DEPTH_RANGE) }
-            }
-            Representation::ScaledDisparity => {
-                DepthRepresentation::ScaledDisparity { range: DEFAULT_DEPTH_RANGE }
-            }
-            Representation::Softplus => DepthRepresentation::Softplus { clamp: None },
-        };
-        let photometric = if row.dw_ssim {
-            PhotometricTerm::DepthWeightedSsim {
-                ssim_weight: DEFAULT_ALPHA,
-                c2: WEIGHTED_SSIM_C2,
-                epsilon: WEIGHT_EPSILON,
-            }
-        } else {
-            PhotometricTerm::SsimAndL1 { ssim_weight: DEFAULT_ALPHA }
-        };
-        let occlusion = match row.occlusion {
-            Occlusion::None => OcclusionHandling::Average,
-            Occlusion::MinReprojection => OcclusionHandling::MinReprojection,
-            Occlusion::DepthConsistency => OcclusionHandling::DepthConsistency,
-            Occlusion::Both => OcclusionHandling::Both { penalty: OCCLUDED_PENALTY },
-        };
-        let (start_step, full_step) = constants.motion_window;
-        LossPlan {
-            scales: 4,
-            representation,
-            photometric,
-            brightness: if row.brightness_transform {
-                BrightnessTerm::Affine { weight: 1e-2, scale: constants.brightness_scale }
-            } else {
-                BrightnessTerm::Off
-            },
-            occlusion,
-            auto_mask: if row.auto_mask {
-                AutoMasking::On { tie_noise_std: 1e-5 }
-            } else {
-                AutoMasking::Off
-            },
-            uncertainty: if row.uncertainty {
-                UncertaintyTerm::On(constants.uncertainty)
-            } else {
-                UncertaintyTerm::Off
-            },
-            motion: if row.motion_map {
-                MotionTerm::On(MotionConfig {
-                    start_step,
-                    full_step,
-                    sparsity_weight: MOTION_SPARSITY_WEIGHT,
-                    smoothness_weight: MOTION_SMOOTHNESS_WEIGHT,
-                })
-            } else {
-                MotionTerm::Off
-            },
-            regularisers: Regularisers {
-                smoothness_weight: 1e-3,
-                variance_weight: match row.representation {
-                    Representation::Disparity | Representation::Softplus => Some(1e-6),
-                    Representation::ScaledDisparity => None,
-                },
-            },
-            alignment: CornerAlignment::Aligned,
-        }
-    }
-
     /// Whether the depth net must also predict the source frames' depth at `step`: depth
     /// consistency and DW-SSIM always need it, the motion net once its ramp has started.
     pub fn needs_source_depth(&self, step: u64) -> bool {
@@ -374,7 +301,7 @@ impl LossPlan {
     }
 
     /// The row's switches as the paper writes them (and `depth_encoder` as given): the
-    /// inverse of [`LossPlan::resolve`] for the switches.
+    /// inverse of [`crate::train::axes::resolve_plan`] for the switches.
     pub fn settings(&self, depth_encoder: crate::experiment::DepthEncoder) -> ExperimentRow {
         ExperimentRow {
             representation: self.representation.kind(),

@@ -40,26 +40,24 @@
 
 use burn::tensor::{Tensor, TensorData};
 
-use super::geometry::alignment;
 use super::photometric::finite;
 use super::{count, random_case};
 use crate::conformance::args::CaseArgs;
 use crate::conformance::format::Tolerance;
 use crate::conformance::registry::{CaseSpec, FunctionSpec, Outputs, ParamDefault};
 use crate::determinism::{SeedRng, standard_normal, uniform_vec};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::host::HostTensor;
 use crate::nn::pose::Brightness;
-use crate::ops::geometry::CornerAlignment;
 use crate::ops::photometric::{DEFAULT_ALPHA, WEIGHT_EPSILON, WEIGHTED_SSIM_C2};
+use crate::train::axes::{self, ParamSource, plan_from_params};
 use crate::train::loss::{LossInputs, kitti_camera, loss};
 use crate::train::loss_constants::{
-    MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, MotionConfig, OCCLUDED_PENALTY,
-    UncertaintyConfig,
+    MOTION_SMOOTHNESS_WEIGHT, MOTION_SPARSITY_WEIGHT, OCCLUDED_PENALTY,
 };
 use crate::train::plan::{
-    AutoMasking, BrightnessTerm, DepthRepresentation, LossConstants, LossPlan, MotionTerm,
-    OcclusionHandling, PhotometricTerm, Regularisers, UncertaintyTerm,
+    AutoMasking, BrightnessTerm, LossConstants, LossPlan, MotionTerm, PhotometricTerm,
+    UncertaintyTerm,
 };
 use crate::train::rows::find_rows;
 use crate::train::step::{BrightnessPair, ScaleOutputs, SourceOutputs, StepFrames, StepOutputs};
@@ -134,86 +132,25 @@ pub fn function() -> FunctionSpec {
 /// The plan the params describe. The representation and the motion window are not the
 /// loss's (the depth is given; the motion field is given with its ramp applied).
 fn plan(args: &CaseArgs<'_>, scales: usize) -> Result<LossPlan> {
-    let number = |name: &str| args.number(name);
-    let non_negative = |name: &str| -> Result<f64> {
-        let value = number(name)?;
-        if value < 0.0 {
-            return Err(args.error(format!("field `params.{name}`: expected >= 0, found {value}")));
-        }
-        Ok(value)
-    };
-    let ssim_weight = number("ssim_weight")?;
-    if !(0.0..=1.0).contains(&ssim_weight) {
-        return Err(args.error(format!(
-            "field `params.ssim_weight`: expected 0 <= ssim_weight <= 1, found {ssim_weight}"
-        )));
+    plan_from_params(args, scales)
+}
+
+impl ParamSource for CaseArgs<'_> {
+    fn choice(&self, name: &str) -> Result<&str> {
+        CaseArgs::choice(self, name)
     }
-    let photometric = match args.choice("photometric")? {
-        "dw_ssim" => {
-            let (c2, epsilon) = (number("c2")?, number("weight_epsilon")?);
-            if !(c2 > 0.0 && epsilon > 0.0) {
-                return Err(args.error(format!(
-                    "params: expected c2 > 0 and weight_epsilon > 0, found {c2} and {epsilon}"
-                )));
-            }
-            PhotometricTerm::DepthWeightedSsim { ssim_weight, c2, epsilon }
-        }
-        _ => PhotometricTerm::SsimAndL1 { ssim_weight },
-    };
-    let occlusion = match args.choice("occlusion")? {
-        "average" => OcclusionHandling::Average,
-        "depth_consistency" => OcclusionHandling::DepthConsistency,
-        "both" => OcclusionHandling::Both { penalty: non_negative("penalty")? },
-        _ => OcclusionHandling::MinReprojection,
-    };
-    let on = |name: &str| -> Result<bool> { Ok(args.choice(name)? != "off") };
-    Ok(LossPlan {
-        scales,
-        representation: DepthRepresentation::Softplus { clamp: None },
-        photometric,
-        brightness: if on("brightness")? {
-            // The scale lives in the pose net, which a case does not run: its a and b are inputs.
-            BrightnessTerm::Affine {
-                weight: non_negative("brightness_weight")?,
-                scale: crate::nn::pose::BRIGHTNESS_SCALE,
-            }
-        } else {
-            BrightnessTerm::Off
-        },
-        occlusion,
-        auto_mask: if args.flag("auto_mask")? {
-            AutoMasking::On { tie_noise_std: 0.0 }
-        } else {
-            AutoMasking::Off
-        },
-        uncertainty: if on("uncertainty")? {
-            UncertaintyTerm::On(UncertaintyConfig {
-                scale: number("sigma_scale")?,
-                offset: number("sigma_offset")?,
-            })
-        } else {
-            UncertaintyTerm::Off
-        },
-        motion: if on("motion")? {
-            MotionTerm::On(MotionConfig {
-                start_step: 0,
-                full_step: 1,
-                sparsity_weight: non_negative("motion_sparsity_weight")?,
-                smoothness_weight: non_negative("motion_smoothness_weight")?,
-            })
-        } else {
-            MotionTerm::Off
-        },
-        regularisers: Regularisers {
-            smoothness_weight: non_negative("smoothness_weight")?,
-            variance_weight: if on("variance")? {
-                Some(non_negative("variance_weight")?)
-            } else {
-                None
-            },
-        },
-        alignment: alignment(args)?,
-    })
+
+    fn number(&self, name: &str) -> Result<f64> {
+        CaseArgs::number(self, name)
+    }
+
+    fn flag(&self, name: &str) -> Result<bool> {
+        CaseArgs::flag(self, name)
+    }
+
+    fn refuse(&self, message: String) -> Error {
+        self.error(message)
+    }
 }
 
 /// Fails unless input `name` is given exactly when `needed` (`why` names the switch).
@@ -403,52 +340,12 @@ fn run_row_loss(args: &CaseArgs<'_>) -> Result<Outputs> {
 
 /// The params of `plan` as the cases write them (every param, defaults included, so a case
 /// file states the row's whole loss).
-fn plan_params(mut case: CaseSpec, plan: &LossPlan) -> CaseSpec {
-    case = match plan.photometric {
-        PhotometricTerm::SsimAndL1 { ssim_weight } => {
-            case.choice("photometric", "ssim_l1").number("ssim_weight", ssim_weight)
-        }
-        PhotometricTerm::DepthWeightedSsim { ssim_weight, c2, epsilon } => case
-            .choice("photometric", "dw_ssim")
-            .number("ssim_weight", ssim_weight)
-            .number("c2", c2)
-            .number("weight_epsilon", epsilon),
-    };
-    case = match plan.occlusion {
-        OcclusionHandling::Average => case.choice("occlusion", "average"),
-        OcclusionHandling::MinReprojection => case.choice("occlusion", "min_reprojection"),
-        OcclusionHandling::DepthConsistency => case.choice("occlusion", "depth_consistency"),
-        OcclusionHandling::Both { penalty } => {
-            case.choice("occlusion", "both").number("penalty", penalty)
-        }
-    };
-    case = case.flag("auto_mask", matches!(plan.auto_mask, AutoMasking::On { .. }));
-    case = match plan.brightness {
-        BrightnessTerm::Off => case.choice("brightness", "off"),
-        BrightnessTerm::Affine { weight, .. } => {
-            case.choice("brightness", "affine").number("brightness_weight", weight)
-        }
-    };
-    case = match plan.uncertainty {
-        UncertaintyTerm::Off => case.choice("uncertainty", "off"),
-        UncertaintyTerm::On(form) => case
-            .choice("uncertainty", "on")
-            .number("sigma_scale", form.scale)
-            .number("sigma_offset", form.offset),
-    };
-    case = match plan.motion {
-        MotionTerm::Off => case.choice("motion", "off"),
-        MotionTerm::On(schedule) => case
-            .choice("motion", "on")
-            .number("motion_sparsity_weight", schedule.sparsity_weight)
-            .number("motion_smoothness_weight", schedule.smoothness_weight),
-    };
-    case = case.number("smoothness_weight", plan.regularisers.smoothness_weight);
-    case = match plan.regularisers.variance_weight {
-        None => case.choice("variance", "off"),
-        Some(weight) => case.choice("variance", "on").number("variance_weight", weight),
-    };
-    case.flag("align_corners", plan.alignment == CornerAlignment::Aligned)
+fn plan_params(case: CaseSpec, plan: &LossPlan) -> CaseSpec {
+    axes::plan_params(plan).into_iter().fold(case, |case, (name, value)| match value {
+        axes::ParamValue::Choice(choice) => case.choice(name, choice),
+        axes::ParamValue::Number(number) => case.number(name, number),
+        axes::ParamValue::Flag(flag) => case.flag(name, flag),
+    })
 }
 
 /// The case of the maps of one training step: `outputs` and `frames` as the loss reads
@@ -529,7 +426,7 @@ fn transform(angle: f32, t: [f32; 3]) -> [f32; 16] {
 fn row_case(row: &str) -> CaseSpec {
     let (b, h, w) = (2usize, 16usize, 16usize);
     let settings = &find_rows(&[row.to_string()]).expect("a row of the tables")[0].settings;
-    let plan = LossPlan::resolve(settings, LossConstants::paper((0, 1)));
+    let plan = axes::resolve_plan(settings, LossConstants::paper((0, 1)));
     let (name, mut rng) = random_case("row_loss", &format!("{row}-b{b}h{h}w{w}"));
     let rng = &mut rng;
     let device = crate::backend::default_device();
