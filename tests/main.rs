@@ -19,4 +19,5 @@ mod nn;
 mod photometric;
 mod protocol;
 mod record;
+mod results;
 mod train;

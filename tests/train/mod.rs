@@ -1,27 +1,20 @@
-//! The training loop (issue 6): resolved configurations, the smoke profile of all 43 rows
+//! The training loop: resolved configurations, the smoke profile of all 43 rows
 //! with pinned checksums, thread-count and resume determinism, divergence, bad input.
 
 mod bad_input;
-mod comparisons;
 mod components;
 mod concurrent;
 mod config;
 mod curve;
 mod determinism;
 mod device;
-mod figures;
 mod kitti_recipe;
-mod ledger;
 mod loss_axes;
 mod oracle;
 mod plan;
-mod preregistration;
 mod reference;
-mod report;
 mod smoke;
-mod verdicts;
 mod warmup;
-mod warmup_table;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

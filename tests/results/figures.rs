@@ -76,13 +76,14 @@ fn a_forest_plot_needs_an_interval_and_is_the_same_bytes_for_the_same_outcomes()
 #[test]
 fn report_draws_byte_identical_figures_from_the_records_alone() {
     let runs = tempfile::tempdir().unwrap();
-    let options = super::options(runs.path(), Checkpoints::Off);
+    let options = crate::train::options(runs.path(), Checkpoints::Off);
     for id in ["R0", "R1"] {
         let config =
-            TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap();
+            TrainConfig::resolve(&crate::train::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED)
+                .unwrap();
         // R1 records a learning curve too.
         let curve = if id == "R1" { LearningCurve::Every(1) } else { LearningCurve::Off };
-        super::finished(&config, &RunOptions { curve, ..options.clone() });
+        crate::train::finished(&config, &RunOptions { curve, ..options.clone() });
     }
     let results = tempfile::tempdir().unwrap();
     let args = |name: &str, runs_dir: Option<std::path::PathBuf>| ReportOptions {

@@ -12,7 +12,9 @@ const SEED: u64 = 2025;
 
 /// What row `id` resolves to on the mini profile, seed 2025, with `steps` steps.
 fn resolve(id: &str, steps: u64) -> TrainConfig {
-    TrainConfig::resolve(&super::row(id), TrainProfile::Mini, SEED).unwrap().with_steps(steps)
+    TrainConfig::resolve(&crate::train::row(id), TrainProfile::Mini, SEED)
+        .unwrap()
+        .with_steps(steps)
 }
 
 /// A record folder `group/id` holding `config`, finished (a checksums file) when `finished`.
@@ -44,7 +46,7 @@ fn a_row_names_the_warm_up_folder_it_starts_from() {
         Some("S1-resnet-50-100steps-seed2025"),
         "a warm-up with another encoder than its row's names the encoder"
     );
-    let smoke = TrainConfig::resolve(&super::row("S2"), TrainProfile::Smoke, SEED).unwrap();
+    let smoke = TrainConfig::resolve(&crate::train::row("S2"), TrainProfile::Smoke, SEED).unwrap();
     assert_eq!(warmup_name(&smoke).unwrap(), None, "smoke rows start from no warm-up");
 }
 

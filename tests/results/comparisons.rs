@@ -29,7 +29,7 @@ fn switched(change: &str) -> &'static [&'static str] {
 #[test]
 fn each_ablation_changes_exactly_what_it_names() {
     for c in COMPARISONS {
-        let settings = |id: &str| serde_json::to_value(super::row(id).settings).unwrap();
+        let settings = |id: &str| serde_json::to_value(crate::train::row(id).settings).unwrap();
         let (base, with) = (settings(c.base), settings(c.with));
         let differing: BTreeSet<&str> = base
             .as_object()
@@ -87,7 +87,7 @@ fn fabricated_run(id: &str, abs_rel: f32, baseline: DepthErrors) -> RowResult {
         schema: Default::default(),
     };
     RowResult {
-        row: super::row(id),
+        row: crate::train::row(id),
         run: Some((metrics, checksums, None)),
         diverged: None,
         stale: false,

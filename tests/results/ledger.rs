@@ -9,7 +9,7 @@ use monodepth_repro::train::{TrainConfig, TrainProfile};
 
 /// What row `id` resolves to now on the smoke profile.
 fn resolve(id: &str) -> TrainConfig {
-    TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap()
+    TrainConfig::resolve(&crate::train::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap()
 }
 
 /// A run folder named after its row, with this code's `config.json` of that row.
@@ -51,7 +51,8 @@ fn the_ledger_sums_whole_times_names_last_invocations_and_counts_older_records_a
     // A warm-up that rows of the mini profile start from: current, though its config.json is
     // not what its row (S1) resolves to as a row. One of other steps is of no row: older.
     let warmups = results.path().join("mini").join("warmup");
-    let mini_s2 = TrainConfig::resolve(&super::row("S2"), TrainProfile::Mini, DEFAULT_RUN_SEED);
+    let mini_s2 =
+        TrainConfig::resolve(&crate::train::row("S2"), TrainProfile::Mini, DEFAULT_RUN_SEED);
     let warmup = warmup_config(&mini_s2.unwrap()).unwrap().expect("mini rows start from a warm-up");
     run_of(&warmups, "S1-100steps-seed2021", &warmup, true, Some(KEPT));
     run_of(&warmups, "S1-7steps-seed2021", &warmup.clone().with_steps(7), true, Some(KEPT));

@@ -51,11 +51,12 @@ fn a_bad_preregistration_is_refused_with_what_was_expected() {
 fn the_registered_comparisons_are_decided_from_every_seeds_records() {
     let runs = tempfile::tempdir().unwrap();
     let results = tempfile::tempdir().unwrap();
-    let options = super::options(runs.path(), Checkpoints::Off);
+    let options = crate::train::options(runs.path(), Checkpoints::Off);
     for seed in [2021, 2022] {
         for id in ["R0", "R1"] {
-            let config = TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, seed).unwrap();
-            super::finished(&config, &options);
+            let config =
+                TrainConfig::resolve(&crate::train::row(id), TrainProfile::Smoke, seed).unwrap();
+            crate::train::finished(&config, &options);
         }
     }
     let p = Preregistration::parse(

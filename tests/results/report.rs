@@ -12,18 +12,18 @@ use monodepth_repro::train::{TrainConfig, TrainProfile};
 fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     let runs = tempfile::tempdir().unwrap();
     let resolve = |id: &str| {
-        TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap()
+        TrainConfig::resolve(&crate::train::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap()
     };
-    let options = super::options(runs.path(), Checkpoints::Off);
-    let sums = super::finished(&resolve("R0"), &options);
+    let options = crate::train::options(runs.path(), Checkpoints::Off);
+    let sums = crate::train::finished(&resolve("R0"), &options);
     // R1: R0 with min reprojection, the first of the paper's ablations.
-    super::finished(&resolve("R1"), &options);
+    crate::train::finished(&resolve("R1"), &options);
     // S0 with a pose warm-up, which this code does not resolve for the smoke profile: a run
     // of another configuration (as after a code change), so the report must not show it.
     // It also trains the warm-up the report lists.
     let mut s0 = resolve("S0");
     s0.pose_init = PoseInit::WarmUp { row: "S1".to_string(), steps: 2 };
-    let stale = super::finished(&s0, &options);
+    let stale = crate::train::finished(&s0, &options);
     let abs_rel = |id: &str| {
         let bytes = std::fs::read(runs.path().join("smoke").join(id).join("metrics.json")).unwrap();
         let metrics: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
@@ -168,11 +168,11 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
 #[test]
 fn table_3s_resnet_18_is_recorded_once_as_m3s_run_and_shown_from_its_record() {
     let runs = tempfile::tempdir().unwrap();
-    let options = super::options(runs.path(), Checkpoints::Off);
+    let options = crate::train::options(runs.path(), Checkpoints::Off);
     let resolve = |id: &str| {
-        TrainConfig::resolve(&super::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap()
+        TrainConfig::resolve(&crate::train::row(id), TrainProfile::Smoke, DEFAULT_RUN_SEED).unwrap()
     };
-    let sums = super::finished(&resolve("ResNet-18"), &options);
+    let sums = crate::train::finished(&resolve("ResNet-18"), &options);
     assert!(runs.path().join("smoke/M3/checksums.json").is_file(), "trained as M3's run");
     // A ResNet-18 run folder of the code before the rows shared a run: not recorded, named.
     let mut old = resolve("M3");
