@@ -128,6 +128,37 @@ impl RunDir {
         self.checksums().is_file()
     }
 
+    /// Whether `other` holds the same record files with the same bytes, `timing.json` aside
+    /// (a file missing from both is the same).
+    pub fn same_results_as(&self, other: &RunDir) -> bool {
+        Self::RECORD_FILES.iter().filter(|f| **f != Self::TIMING).all(|f| {
+            let (a, b) = (self.path.join(f), other.path.join(f));
+            match (a.is_file(), b.is_file()) {
+                (true, true) => crate::data::io::read(&a).ok() == crate::data::io::read(&b).ok(),
+                (false, false) => true,
+                _ => false,
+            }
+        })
+    }
+
+    /// Copies the record files ([`RunDir::RECORD_FILES`]) of this run into `record`,
+    /// removing those the run does not have (such as a divergence a later run cleared).
+    ///
+    /// # Errors
+    /// An unreadable run file or an unwritable record.
+    pub fn copy_record_to(&self, record: &RunDir) -> Result<()> {
+        crate::data::io::create_dir_all(&record.path)?;
+        for file in Self::RECORD_FILES {
+            let (from, to) = (self.path.join(file), record.path.join(file));
+            if from.is_file() {
+                write_atomic(&to, &crate::data::io::read(&from)?)?;
+            } else if to.is_file() {
+                std::fs::remove_file(&to).map_err(|e| Error::io(&to, "removing", e))?;
+            }
+        }
+        Ok(())
+    }
+
     /// A row's run or a warm-up's, by the folder's place ([`RunKind`]).
     pub fn kind(&self) -> RunKind {
         match self.path.parent().and_then(Path::file_name) {

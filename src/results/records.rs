@@ -17,7 +17,6 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::data::io::{create_dir_all, read, write_atomic};
 use crate::error::{Error, Result};
 use crate::record::{Expected, RunChecksums, RunDir};
 
@@ -95,25 +94,10 @@ pub fn sorted_subdirs(root: &Path) -> Result<Vec<PathBuf>> {
 /// the run does not have, such as a divergence a later run cleared).
 fn sync(run: &Path, record: &Path) -> Result<RecordChange> {
     let before = weights_of(record);
-    let existed = RunDir::new(record).config().is_file();
-    let unchanged = existed
-        && RunDir::RECORD_FILES.iter().filter(|f| **f != RunDir::TIMING).all(|f| {
-            let (a, b) = (run.join(f), record.join(f));
-            match (a.is_file(), b.is_file()) {
-                (true, true) => read(&a).ok() == read(&b).ok(),
-                (false, false) => true,
-                _ => false,
-            }
-        });
-    create_dir_all(record)?;
-    for file in RunDir::RECORD_FILES {
-        let (from, to) = (run.join(file), record.join(file));
-        if from.is_file() {
-            write_atomic(&to, &read(&from)?)?;
-        } else if to.is_file() {
-            std::fs::remove_file(&to).map_err(|e| Error::io(&to, "removing", e))?;
-        }
-    }
+    let (run_dir, record_dir) = (RunDir::new(run), RunDir::new(record));
+    let existed = record_dir.config().is_file();
+    let unchanged = existed && run_dir.same_results_as(&record_dir);
+    run_dir.copy_record_to(&record_dir)?;
     let record = record.to_path_buf();
     if !RunDir::new(run).ended() {
         return Ok(RecordChange::Training(record.clone(), last_curve_step(&record)));
