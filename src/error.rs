@@ -77,15 +77,14 @@ pub const EXIT_RUN_FAILED: u8 = 3;
 
 impl Error {
     /// The process exit status for this error: [`EXIT_BAD_INPUT`] for a file, value, path or
-    /// argument that is not acceptable (a missing path included), [`EXIT_RUN_FAILED`] for
-    /// other I/O failures, divergence and rows that did not train.
+    /// argument that is not acceptable (a path that does not exist, or is of the wrong kind:
+    /// a file where a folder is expected or the other way round, a symbolic-link loop, a name
+    /// the file system refuses), [`EXIT_RUN_FAILED`] for other I/O failures (permission
+    /// denied, a full disk), divergence and rows that did not train.
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Parse { .. } | Error::Invalid { .. } => EXIT_BAD_INPUT,
-            // A path that does not exist is one the user gave (or a file a format requires).
-            Error::Io { cause, .. } if cause.kind() == std::io::ErrorKind::NotFound => {
-                EXIT_BAD_INPUT
-            }
+            Error::Io { cause, .. } if is_bad_path(cause) => EXIT_BAD_INPUT,
             Error::Io { .. } | Error::Diverged { .. } | Error::RunsFailed { .. } => EXIT_RUN_FAILED,
         }
     }
@@ -118,6 +117,16 @@ impl Error {
                 },
                 message,
             },
+            Error::Diverged { row, step, term, value, checkpoint } => Error::Diverged {
+                row,
+                step,
+                term,
+                value,
+                checkpoint: match checkpoint.strip_prefix(&from_text) {
+                    Some(rest) => format!("{to_text}{rest}"),
+                    None => checkpoint,
+                },
+            },
             other => other,
         }
     }
@@ -126,4 +135,22 @@ impl Error {
     pub fn invalid(location: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Invalid { location: location.into(), message: message.into() }
     }
+}
+
+/// Whether an OS error says that a path the user gave is missing or of the wrong kind (bad
+/// input), rather than that working on it failed.
+fn is_bad_path(cause: &std::io::Error) -> bool {
+    use std::io::ErrorKind;
+    #[cfg(unix)]
+    if cause.raw_os_error().is_some_and(|code| code == libc::ELOOP || code == libc::ENAMETOOLONG) {
+        return true;
+    }
+    matches!(
+        cause.kind(),
+        ErrorKind::NotFound
+            | ErrorKind::NotADirectory
+            | ErrorKind::IsADirectory
+            | ErrorKind::AlreadyExists
+            | ErrorKind::InvalidFilename
+    )
 }

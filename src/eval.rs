@@ -133,6 +133,35 @@ pub fn valid_pairs(mask: &[bool], gt: &[f32], disp: &[f32]) -> (Vec<f32>, Vec<f3
         .unzip()
 }
 
+/// Checks that a ground-truth depth map can be evaluated: rank 2, with at least one valid
+/// pixel (finite, inside `config`'s depth range and crop). A run checks its test split's
+/// maps with it before training, so that [`evaluate_image`] cannot fail on them afterwards.
+///
+/// # Errors
+/// The map's rank, or no valid pixel, naming `name`.
+pub fn check_ground_truth(gt_depth: &HostTensor, config: &EvalConfig, name: &str) -> Result<()> {
+    let [gt_h, gt_w] = rank2(gt_depth, name, "ground-truth depth")?;
+    let mask = metrics::eval_mask(
+        &gt_depth.data,
+        gt_h,
+        gt_w,
+        config.crop,
+        config.min_depth,
+        config.max_depth,
+    );
+    if mask.iter().any(|&valid| valid) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            name,
+            format!(
+                "the ground truth has no valid pixel inside the evaluation crop (depth between {} and {} m): the scan is empty, all NaN or outside the image",
+                config.min_depth, config.max_depth
+            ),
+        ))
+    }
+}
+
 /// Evaluates one image: predicted disparity (any size) against ground-truth depth.
 ///
 /// # Errors

@@ -158,6 +158,17 @@ pub(crate) fn generate_locked(
     out: &Path,
     on_frame: &(dyn Fn() + Sync),
 ) -> Result<GenerateReport> {
+    // The finished dataset is renamed onto `out`, which a symbolic link cannot take: refused
+    // before anything is rendered, naming where it points.
+    if std::fs::symlink_metadata(out).is_ok_and(|m| m.file_type().is_symlink()) {
+        let target = std::fs::read_link(out).map(|t| t.display().to_string()).unwrap_or_default();
+        return Err(Error::invalid(
+            out.display().to_string(),
+            format!(
+                "--out: expected a new path or an empty directory, found a symbolic link (to {target}); pass the directory itself"
+            ),
+        ));
+    }
     if out.exists() {
         let empty = out.is_dir()
             && std::fs::read_dir(out)

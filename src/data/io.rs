@@ -90,10 +90,21 @@ pub fn read(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(|e| Error::io(path, "reading", e))
 }
 
-/// Reads a whole JSON file (see [`read`]) into `T`; a file that does not parse as `T` is a
-/// parse error naming `path`.
+/// Reads a whole JSON file (see [`read`]) into `T`; a file that does not parse as `T`, or
+/// repeats a key in one object ([`check_unique_keys`](crate::data::json_keys::check_unique_keys)),
+/// is a parse error naming `path`.
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    serde_json::from_slice(&read(path)?).map_err(|e| Error::parse(path, e.to_string()))
+    parse_json(path, &read(path)?)
+}
+
+/// Parses JSON `bytes` read from `path` into `T`, as [`read_json`].
+///
+/// # Errors
+/// A document that is not JSON, repeats a key, or is not a `T`, naming `path`.
+pub fn parse_json<T: serde::de::DeserializeOwned>(path: &Path, bytes: &[u8]) -> Result<T> {
+    crate::data::json_keys::check_unique_keys(bytes)
+        .map_err(|e| Error::parse(path, e.to_string()))?;
+    serde_json::from_slice(bytes).map_err(|e| Error::parse(path, e.to_string()))
 }
 
 /// Reads a whole UTF-8 text file.

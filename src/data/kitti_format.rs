@@ -129,6 +129,10 @@ pub fn format_calib_number(x: f64) -> String {
     format!("{mantissa}e{}{:02}", if exponent < 0 { '-' } else { '+' }, exponent.abs())
 }
 
+/// The largest image side a calibration may give, in pixels (KITTI's is 1242; a larger one
+/// is refused before an image or depth map of that size is allocated).
+pub const MAX_IMAGE_SIDE: u32 = 8192;
+
 /// One calibration entry: its line number and its numbers (None for text such as
 /// `calib_time`).
 #[derive(Debug, Clone, PartialEq)]
@@ -145,6 +149,12 @@ pub struct CalibFile {
 }
 
 impl CalibFile {
+    /// An [`Error::Invalid`] naming this file, the line of `key` and `message`.
+    fn out_of_range(&self, key: &str, message: String) -> Error {
+        let line = self.entries.get(key).map_or(0, |e| e.line);
+        Error::invalid(format!("{} line {line}, key `{key}`", self.path.display()), message)
+    }
+
     /// Reads and parses `path`.
     pub fn read(path: &Path) -> Result<Self> {
         Self::parse(path, &read_text(path)?)
@@ -231,9 +241,56 @@ impl Calibration {
     }
 
     /// The rectified image size `(width, height)` of camera `cam` (`S_rect_0{cam}`).
+    ///
+    /// # Errors
+    /// A missing or malformed key, or a size that is not a whole number of pixels between 1
+    /// and [`MAX_IMAGE_SIDE`].
     pub fn image_size(&self, cam: u8) -> Result<(u32, u32)> {
-        let s = self.cam_to_cam.get(&format!("S_rect_0{cam}"), 2)?;
+        let key = format!("S_rect_0{cam}");
+        let s = self.cam_to_cam.get(&key, 2)?;
+        let side = |v: f64| v.round() >= 1.0 && v.round() <= MAX_IMAGE_SIDE as f64;
+        if !side(s[0]) || !side(s[1]) {
+            return Err(self.cam_to_cam.out_of_range(
+                &key,
+                format!(
+                    "expected an image size of 1 to {MAX_IMAGE_SIDE} pixels a side, found {} x {}",
+                    s[0], s[1]
+                ),
+            ));
+        }
         Ok((s[0].round() as u32, s[1].round() as u32))
+    }
+
+    /// Checks that camera `cam`'s calibration is physically possible: its image size
+    /// ([`Calibration::image_size`]), positive focal lengths `fx = P[0]`, `fy = P[5]`, a
+    /// principal point inside the image, `P[10] = 1` (a rectified projection), and the
+    /// velodyne-to-camera keys present and finite.
+    ///
+    /// # Errors
+    /// The first value out of range, naming the file, the line and the key.
+    pub fn check_camera(&self, cam: u8) -> Result<()> {
+        let (width, height) = self.image_size(cam)?;
+        let key = format!("P_rect_0{cam}");
+        let p = self.cam_to_cam.get(&key, 12)?;
+        let problem = if p[0] <= 0.0 || p[5] <= 0.0 {
+            Some(format!(
+                "expected positive focal lengths fx = P[0], fy = P[5], found {} and {}",
+                p[0], p[5]
+            ))
+        } else if !(0.0..=width as f64).contains(&p[2]) || !(0.0..=height as f64).contains(&p[6]) {
+            Some(format!(
+                "expected the principal point (P[2], P[6]) inside the {width}x{height} image, found ({}, {})",
+                p[2], p[6]
+            ))
+        } else if p[10] != 1.0 {
+            Some(format!("expected P[10] = 1 (a rectified projection), found {}", p[10]))
+        } else {
+            None
+        };
+        if let Some(message) = problem {
+            return Err(self.cam_to_cam.out_of_range(&key, message));
+        }
+        self.velo_to_image(cam).map(|_| ())
     }
 
     /// `P_rect_0{cam} * R_rect_00 * [R | T]_velo_to_cam`, the 3x4 velodyne-to-image matrix.

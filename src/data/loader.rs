@@ -145,9 +145,71 @@ fn date_of(folder: &str) -> &str {
     folder.split('/').next().unwrap_or(folder)
 }
 
+/// Why the frame `path` cannot be read as an image file, in words after "but": it does not
+/// exist (with a hint when a file of the other format is there), or it is a folder, a FIFO,
+/// a link loop; `None` when it is a regular file.
+///
+/// # Errors
+/// An OS error other than a missing or wrong-kind path (permission denied).
+fn frame_problem(path: &Path, images: ImageFormat) -> Result<Option<String>> {
+    match std::fs::metadata(path) {
+        Ok(metadata) if metadata.is_file() => Ok(None),
+        Ok(metadata) => Ok(Some(format!(
+            "{} is {}, not an image file",
+            path.display(),
+            crate::data::io::entry_kind(&metadata)
+        ))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            let other = match images {
+                ImageFormat::Png => ImageFormat::Jpeg,
+                ImageFormat::Jpeg => ImageFormat::Png,
+            };
+            let hint = if path.with_extension(other.extension()).is_file() {
+                format!(" (a .{0} file is there: pass --ext {0})", other.extension())
+            } else {
+                String::new()
+            };
+            Ok(Some(format!("{} does not exist{hint}", path.display())))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied => {
+            Err(Error::io(path, "reading", e))
+        }
+        Err(e) => Ok(Some(format!("{} cannot be opened: {e}", path.display()))),
+    }
+}
+
+/// Checks that an encoded image is whole: a PNG ends with its `IEND` chunk, a JPEG with its
+/// end-of-image marker (trailing padding aside). Decoders accept some images cut short and
+/// fill the rest; a frame cut short must not be trained on.
+fn check_whole(path: &Path, bytes: &[u8]) -> Result<()> {
+    const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
+    const PNG_END: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82];
+    let (whole, format, end) = if bytes.starts_with(&PNG_SIGNATURE) {
+        (bytes.ends_with(&PNG_END), "PNG", "IEND chunk")
+    } else if bytes.starts_with(&[0xFF, 0xD8]) {
+        let padding = [0x00, b'\n', b'\r', b' '];
+        let end = bytes.iter().rposition(|b| !padding.contains(b)).map_or(0, |i| i + 1);
+        (bytes[..end].ends_with(&[0xFF, 0xD9]), "JPEG", "end-of-image marker FF D9")
+    } else {
+        return Ok(());
+    };
+    if whole {
+        Ok(())
+    } else {
+        Err(Error::parse(
+            path,
+            format!(
+                "expected a whole {format} image, found {} bytes without its {end}: the file is cut short (truncated or corrupt)",
+                bytes.len()
+            ),
+        ))
+    }
+}
+
 /// Decodes an 8-bit RGB image and checks its size.
 pub fn load_rgb(path: &Path, expected: (u32, u32)) -> Result<RgbImage> {
     let bytes = crate::data::io::read(path)?;
+    check_whole(path, &bytes)?;
     let img = image::load_from_memory(&bytes).map_err(|e| {
         Error::parse(
             path,
@@ -193,8 +255,7 @@ impl KittiDataset {
             let date = date_of(&entry.folder).to_string();
             if let std::collections::btree_map::Entry::Vacant(slot) = calibrations.entry(date) {
                 let calib = Calibration::read(&layout::date_dir(root, &entry.folder))?;
-                calib.image_size(entry.side.camera())?;
-                calib.velo_to_image(entry.side.camera())?;
+                calib.check_camera(entry.side.camera())?;
                 slot.insert(calib);
             }
             for &offset in options.frames.offsets() {
@@ -208,26 +269,15 @@ impl KittiDataset {
                         options.images,
                     )
                 });
-                if !path.as_ref().is_some_and(|p| p.is_file()) {
-                    let other = match options.images {
-                        ImageFormat::Png => ImageFormat::Jpeg,
-                        ImageFormat::Jpeg => ImageFormat::Png,
-                    };
-                    let hint = match &path {
-                        Some(p) if p.with_extension(other.extension()).is_file() => format!(
-                            " (a .{} file is there: pass --ext {})",
-                            other.extension(),
-                            other.extension()
-                        ),
-                        _ => String::new(),
-                    };
-                    let shown = path
-                        .map(|p| p.display().to_string())
-                        .unwrap_or_else(|| "frame -1".to_string());
+                let problem = match &path {
+                    Some(path) => frame_problem(path, options.images)?,
+                    None => Some("frame -1 does not exist".to_string()),
+                };
+                if let Some(problem) = problem {
                     return Err(Error::invalid(
                         format!("{} line {}", split_file.display(), entry.line),
                         format!(
-                            "frame {} of {} needs frame {frame}, but {shown} does not exist{hint}",
+                            "frame {} of {} needs frame {frame}, but {problem}",
                             entry.frame, entry.folder
                         ),
                     ));
@@ -242,6 +292,47 @@ impl KittiDataset {
             gt_scale,
             calibrations,
         })
+    }
+
+    /// Every image file the split's samples read, once each, in split order, with the size
+    /// it must have.
+    ///
+    /// # Errors
+    /// A calibration without the camera's image size.
+    pub fn frame_files(&self) -> Result<Vec<(PathBuf, (u32, u32))>> {
+        let mut seen = std::collections::BTreeSet::new();
+        let mut files = Vec::new();
+        for entry in &self.entries {
+            let size = self.stored_size(entry)?;
+            for &offset in self.options.frames.offsets() {
+                let frame = (entry.frame as i64 + offset) as u32;
+                let path = layout::image_path(
+                    &self.root,
+                    &entry.folder,
+                    frame,
+                    entry.side,
+                    self.options.images,
+                );
+                if seen.insert(path.clone()) {
+                    files.push((path, size));
+                }
+            }
+        }
+        Ok(files)
+    }
+
+    /// Decodes every image file of the split once ([`KittiDataset::frame_files`], in
+    /// parallel) and returns how many there are: a frame that is cut short, does not decode
+    /// or has another size than its calibration's is found before a run starts.
+    ///
+    /// # Errors
+    /// The first such frame in split order, named.
+    pub fn check_frames(&self) -> Result<usize> {
+        let files = self.frame_files()?;
+        let results: Vec<Result<()>> =
+            files.par_iter().map(|(path, size)| load_rgb(path, *size).map(|_| ())).collect();
+        results.into_iter().collect::<Result<()>>()?;
+        Ok(files.len())
     }
 
     /// Number of samples.

@@ -21,6 +21,7 @@
 //! | [`kitti_format`], [`layout`], [`splits`] | KITTI file formats, directory layout, split files |
 //! | [`split_files`] | which split files a run reads: the data root's, or `--split`'s |
 //! | [`generate`], [`manifest`], [`io`] | writing a dataset atomically, its sha256 manifest |
+//! | [`json_keys`] | a JSON file's keys checked for duplicates before it is parsed |
 //! | [`truth`] | exact per-frame ground truth for geometry tests |
 //! | [`drive_files`] | the per-drive pose and exposure files, read back (synthetic only) |
 //! | [`loader`], [`image`], [`resize`], [`augment`] | samples and batches for training and evaluation |
@@ -33,6 +34,7 @@ pub mod drive_files;
 pub mod generate;
 pub mod image;
 pub mod io;
+pub mod json_keys;
 pub mod kitti_format;
 pub mod layout;
 pub mod lidar;

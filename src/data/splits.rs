@@ -37,6 +37,8 @@ pub fn format_split(entries: &[SplitEntry]) -> String {
 /// Parses split-file `text` read from `path`.
 pub fn parse_split(path: &Path, text: &str) -> Result<Vec<SplitEntry>> {
     let mut out = Vec::new();
+    // A byte-order mark (written by some Windows editors) is not part of the first folder.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (i, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -54,7 +56,16 @@ pub fn parse_split(path: &Path, text: &str) -> Result<Vec<SplitEntry>> {
             "r" => Side::Right,
             other => return Err(bad(format!("expected side `l` or `r`, found {other:?}"))),
         };
-        out.push(SplitEntry { folder: fields[0].to_string(), frame, side, line: i + 1 });
+        let folder = fields[0];
+        let inside = Path::new(folder)
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_) | std::path::Component::CurDir));
+        if !inside {
+            return Err(bad(format!(
+                "expected a drive folder relative to the data root (such as 2011_09_26/2011_09_26_drive_0001_sync), found {folder:?}, which leaves it"
+            )));
+        }
+        out.push(SplitEntry { folder: folder.to_string(), frame, side, line: i + 1 });
     }
     Ok(out)
 }

@@ -5,6 +5,7 @@ use crate::ops::metrics::{DepthErrors, depth_errors};
 
 /// The depth errors of the valid pixels inside a region and outside it.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RegionErrors {
     /// Inside the region; `None` when no valid pixel is inside.
     pub inside: Option<DepthErrors>,
@@ -98,6 +99,7 @@ pub fn depth_edges(depth: &[f32], height: usize, width: usize, ratio: f32) -> Ve
 /// The rows' errors on the regions the renderer knows, pooled over the pixels of every test
 /// image.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TruthRegions {
     /// Inside: pixels of moving objects (the generator's `moving_mask`); outside: the rest.
     pub moving: RegionErrors,

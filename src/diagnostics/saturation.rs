@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 /// The depth bounds a representation can reach: `None` where it is unbounded (plain
 /// disparity has no ceiling, unclamped softplus neither bound).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DepthBounds {
     /// The smallest depth the representation can output.
     pub floor: Option<f32>,
@@ -15,6 +16,7 @@ pub struct DepthBounds {
 
 /// How much of a prediction lies near the bounds, and where its median lies.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Saturation {
     /// Pixels counted.
     pub pixels: u64,

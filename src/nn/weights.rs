@@ -32,7 +32,7 @@ use crate::nn::resnet::ResNetEncoder;
 pub use crate::nn::weights_store::{WeightFormat, WeightsStore};
 
 /// What a load did.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct LoadReport {
     /// Module paths that received a tensor.
     pub applied: Vec<String>,
@@ -94,7 +94,7 @@ pub fn load_torchvision_resnet(
         encoder.num_ch_enc
     );
     let (mut encoder, mut problems, report) = apply(&mut store, encoder, path)?;
-    if multi {
+    if multi && problems.unusable.is_empty() {
         match conv1_for_multi_image(&mut store, &encoder, path) {
             Ok(weight) => encoder.conv1.weight = burn::module::Param::from_tensor(weight),
             Err(message) => problems.misshaped.push(message),
@@ -142,6 +142,42 @@ struct Problems {
     missing: Vec<String>,
     unexpected: Vec<String>,
     misshaped: Vec<String>,
+    unusable: Vec<String>,
+}
+
+/// The file's tensors that cannot be loaded as they are, each named with why: another dtype
+/// than float32 (float16 and bfloat16 included: convert the file with
+/// `{k: v.float() for k, v in state_dict.items()}`), or a NaN or infinite value. Keys
+/// ignored by design ([`ignored_key`]) are not looked at.
+fn unusable_tensors(store: &mut WeightsStore, path: &Path) -> Result<Vec<String>> {
+    let tensors = store
+        .get_all_tensors()
+        .map_err(|e| Error::parse(path, format!("reading the state dict: {e}")))?;
+    let mut unusable = Vec::new();
+    for (name, tensor) in tensors {
+        if ignored_key(name) {
+            continue;
+        }
+        if tensor.dtype != burn::tensor::DType::F32 {
+            unusable.push(format!(
+                "{name}: expected float32, found {:?} (convert the file to float32)",
+                tensor.dtype
+            ));
+            continue;
+        }
+        let data = burn::store::bridge::to_data(tensor)
+            .map_err(|e| Error::parse(path, format!("{name}: {e}")))?;
+        let values =
+            data.as_slice::<f32>().map_err(|e| Error::parse(path, format!("{name}: {e:?}")))?;
+        let bad = values.iter().filter(|v| !v.is_finite()).count();
+        if bad > 0 {
+            unusable.push(format!(
+                "{name}: expected finite values, found {bad} NaN or infinite of {}",
+                values.len()
+            ));
+        }
+    }
+    Ok(unusable)
 }
 
 fn apply<M: ModuleSnapshot>(
@@ -149,10 +185,16 @@ fn apply<M: ModuleSnapshot>(
     mut module: M,
     path: &Path,
 ) -> Result<(M, Problems, LoadReport)> {
+    let mut problems = Problems::default();
+    // Before any tensor reaches the module: a float16 tensor would reach a float32 kernel,
+    // a NaN would surface only as a diverged run.
+    problems.unusable = unusable_tensors(store, path)?;
+    if !problems.unusable.is_empty() {
+        return Ok((module, problems, LoadReport::default()));
+    }
     let result = module
         .load_from(store)
         .map_err(|e| Error::parse(path, format!("reading the state dict: {e}")))?;
-    let mut problems = Problems::default();
     for error in &result.errors {
         problems.misshaped.push(match error {
             ApplyError::ShapeMismatch { path, expected, found } => format!(
@@ -196,6 +238,7 @@ fn refuse_problems(problems: Problems, path: &Path, description: &str) -> Result
         ("missing key", problems.missing),
         ("unexpected key", problems.unexpected),
         ("mis-shaped key", problems.misshaped),
+        ("unusable tensor", problems.unusable),
     ];
     let total: usize = kinds.iter().map(|(_, list)| list.len()).sum();
     if total == 0 {

@@ -141,6 +141,7 @@ pub fn scale_and_clamp(pred: &[f32], scale: f32, min_depth: f32, max_depth: f32)
 
 /// The seven depth errors of one image.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DepthErrors {
     /// mean(|g - p| / g)
     pub abs_rel: f32,

@@ -39,9 +39,7 @@ impl RunChecksums {
     /// # Errors
     /// An unreadable or unparseable file, or a value that is not a sha256.
     pub fn read(path: &Path) -> Result<RunChecksums> {
-        let bytes = crate::data::io::read(path)?;
-        let checksums: RunChecksums =
-            serde_json::from_slice(&bytes).map_err(|e| Error::parse(path, e.to_string()))?;
+        let checksums: RunChecksums = crate::data::io::read_json(path)?;
         let starting = [
             ("depth_encoder_weights", &checksums.depth_encoder_weights),
             ("pose_encoder_weights", &checksums.pose_encoder_weights),

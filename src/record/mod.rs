@@ -17,6 +17,7 @@
 //! | [`diagnostics`] | `diagnostics.json`: [`RunDiagnostics`] (its parts' types are in [`crate::diagnostics`]) |
 //! | [`loss`] | `loss.csv`: [`LossRow`], its writer and reader |
 //! | [`curve`] | `curve.csv`: [`CurvePoint`], its writer and reader |
+//! | [`verify`] | [`RunDir::verify`]: a folder's record files whole and consistent, before they are recorded or shown |
 
 pub mod checksums;
 pub mod curve;
@@ -29,6 +30,7 @@ pub mod run_dir;
 pub mod schema;
 pub mod state;
 pub mod timing;
+pub mod verify;
 
 pub use checksums::RunChecksums;
 pub use curve::CurvePoint;

@@ -245,10 +245,12 @@ impl RunDir {
         if !path.is_file() {
             return Ok(None);
         }
-        let bytes = crate::data::io::read(&path)?;
-        serde_json::from_slice(&bytes)
-            .map(Some)
-            .map_err(|e| Error::parse(&path, format!("expected a run's timing: {e}")))
+        read_json(&path).map(Some).map_err(|e| match e {
+            Error::Parse { path, message } => {
+                Error::Parse { path, message: format!("expected a run's timing: {message}") }
+            }
+            other => other,
+        })
     }
 
     /// Writes `diverged.json`.

@@ -27,7 +27,8 @@ pub enum RunState {
     /// A current run that stopped on a non-finite loss: its `diverged.json`.
     Diverged(Divergence),
     /// A run whose `config.json` is not the expected configuration (an older configuration
-    /// or code version), or does not parse.
+    /// or code version, whose file this code may not read); a corrupt file is an error
+    /// instead ([`RunDir::holds`]).
     Stale,
 }
 
@@ -73,21 +74,37 @@ impl RunDir {
     }
 
     /// Whether `config.json` holds the `expected` configuration; `false` when there is none
-    /// or it does not parse (another code version's).
+    /// or it is a configuration this code does not read (another code version's).
     ///
     /// # Errors
-    /// A `config.json` that cannot be read.
+    /// A `config.json` that cannot be read, or is corrupt: not JSON (cut short, say), or a
+    /// key repeated in one object. A corrupt file is not another version's configuration.
     pub fn holds(&self, expected: Expected<'_>) -> Result<bool> {
         if !self.config().is_file() {
             return Ok(false);
         }
-        let bytes = crate::data::io::read(&self.config())?;
+        let path = self.config();
+        let bytes = crate::data::io::read(&path)?;
+        if let Err(e) = crate::data::json_keys::check_unique_keys(&bytes) {
+            return Err(crate::error::Error::parse(
+                &path,
+                format!("the run's configuration is corrupt (not a whole JSON document): {e}"),
+            ));
+        }
         let Ok(stored) = serde_json::from_slice::<TrainConfig>(&bytes) else {
             return Ok(false);
         };
         match expected {
             Expected::Config(config) => Ok(same(&stored, config)),
             Expected::Resolved => match self.kind() {
+                RunKind::Row if stored.row != self.name() => Err(crate::error::Error::invalid(
+                    format!("{} (a corrupt record file)", path.display()),
+                    format!(
+                        "row: expected the folder's row ({}), found {}",
+                        self.name(),
+                        stored.row
+                    ),
+                )),
                 RunKind::Row => is_resolved_row(&stored),
                 RunKind::WarmUp => is_resolved_warmup(&stored),
             },

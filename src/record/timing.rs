@@ -7,6 +7,7 @@ use crate::train::spent::Spent;
 
 /// Wall and CPU times of a run, seconds (not deterministic; kept out of the checksums).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Timing {
     /// Training steps run by this invocation.
     pub steps_run: u64,

@@ -71,7 +71,9 @@ fn last_curve_step(record: &Path) -> Option<u64> {
     RunDir::new(record).read_curve().ok()?.last().map(|p| p.step)
 }
 
-/// The folders directly in `root`, sorted by name (none when `root` does not exist).
+/// The folders directly in `root`, sorted by name (none when `root` does not exist); hidden
+/// ones (a `--force` run's `.<row>.replacing`, a dataset's `.<name>.partial`) are not runs
+/// and are left out.
 ///
 /// # Errors
 /// An unreadable `root`.
@@ -82,7 +84,8 @@ pub fn sorted_subdirs(root: &Path) -> Result<Vec<PathBuf>> {
     let mut dirs = Vec::new();
     for entry in std::fs::read_dir(root).map_err(|e| Error::io(root, "listing", e))? {
         let path = entry.map_err(|e| Error::io(root, "listing", e))?.path();
-        if path.is_dir() {
+        let hidden = path.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'));
+        if path.is_dir() && !hidden {
             dirs.push(path);
         }
     }
@@ -131,6 +134,9 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
             folders.push((dir, results.join(group), false));
         }
     }
+    // Every run to be recorded is verified before any record is written: a corrupt run
+    // refuses the whole report and leaves results/ as it was.
+    let mut to_sync = Vec::new();
     for (dir, parent, warmup) in folders {
         let run = RunDir::new(&dir);
         // A run still training is recorded for its learning curve (it has no outcome yet).
@@ -145,8 +151,13 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
         } else if let Some((was, now)) = other_cpu(&dir, &record) {
             changes.push(RecordChange::OtherCpu(dir, record, was, now));
         } else {
-            changes.push(sync(&dir, &record)?);
+            run.verify()?;
+            to_sync.push((changes.len(), dir, record));
+            changes.push(RecordChange::Same(PathBuf::new()));
         }
+    }
+    for (index, dir, record) in to_sync {
+        changes[index] = sync(&dir, &record)?;
     }
     Ok(changes)
 }

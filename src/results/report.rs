@@ -85,6 +85,7 @@ pub struct ReportOutcome {
 /// Unreadable run files, an unwritable record or output.
 pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
     let scope = Scope::resolve(args)?;
+    check_results_dir(&args.results, scope.runs.is_some())?;
     let text = existing_report(&args.out, args.force)?;
     for kind in FigureKind::ALL {
         check_plot_path(&figure_path(args, kind, &scope.name), args.force)?;
@@ -93,6 +94,7 @@ pub fn report(args: &ReportOptions) -> Result<ReportOutcome> {
     let _lock = crate::data::io::lock_or_refuse(&args.results, "recording runs into")?;
     let records = record(&scope, &args.results)?;
     let section = collect_section(&scope, args)?;
+    refuse_emptied_section(&section, &text, &args.out, args.force)?;
     let figures = draw(&section, args)?;
     let markdown = render(&section, &figures);
     write_atomic(&args.out, splice(&text, &scope.name, &markdown).as_bytes())?;
@@ -292,6 +294,58 @@ fn existing_report(out: &Path, force: bool) -> Result<String> {
         Err(_) if force => Ok(String::new()),
         Err(_) => refuse("a file that is not UTF-8 text"),
     }
+}
+
+/// Checks `--results`: a directory, or a path that does not exist yet when there are runs
+/// to record into it (a new records folder).
+///
+/// # Errors
+/// A path of another kind, or a missing one with nothing to record: bad input, before
+/// anything is written.
+fn check_results_dir(results: &Path, recording: bool) -> Result<()> {
+    match std::fs::metadata(results) {
+        Ok(metadata) if metadata.is_dir() => Ok(()),
+        Ok(metadata) => Err(Error::invalid(
+            results.display().to_string(),
+            format!(
+                "--results: expected a directory of records, found {}",
+                crate::data::io::entry_kind(&metadata)
+            ),
+        )),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound && recording => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(Error::invalid(
+            results.display().to_string(),
+            "--results: expected a directory of records, found nothing there and no runs to record into it (check the path, or pass --runs)",
+        )),
+        Err(e) => Err(Error::io(results, "reading the records folder", e)),
+    }
+}
+
+/// Refuses to replace a results section that shows rows with one that shows none (a typo'd
+/// `--results`, or records removed), unless `force`.
+///
+/// # Errors
+/// [`Error::Invalid`] naming `--out` and the group.
+fn refuse_emptied_section(section: &Section, text: &str, out: &Path, force: bool) -> Result<()> {
+    let shows_rows = section.results.iter().any(|r| r.run.is_some() || r.diverged.is_some());
+    // The section's own count line, as render writes it: "Runs `<group>`: N of M rows finished".
+    let count = format!("Runs `{}`: ", section.group);
+    let had_rows = text.find(&begin_marker(&section.group)).is_some_and(|start| {
+        text[start..].find(&count).is_some_and(|at| {
+            let rest = &text[start + at + count.len()..];
+            rest.split(' ').next().and_then(|n| n.parse::<usize>().ok()).is_some_and(|n| n > 0)
+        })
+    });
+    if shows_rows || !had_rows || force {
+        return Ok(());
+    }
+    Err(Error::invalid(
+        out.display().to_string(),
+        format!(
+            "--out: its {} section shows results, and the records found show none (is --results right?); use --force to write the empty section",
+            section.group
+        ),
+    ))
 }
 
 /// Refuses to overwrite a plot path that holds something other than a PNG, unless `force`.

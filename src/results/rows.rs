@@ -48,9 +48,13 @@ pub fn collect(results: &Path, group: &str) -> Result<Vec<RowResult>> {
                     return Ok(RowResult { row, run, diverged, stale: true });
                 }
                 RunState::Finished(checksums) => {
+                    dir.verify()?;
                     run = Some((dir.read_metrics()?, *checksums, dir.read_timing()?));
                 }
-                RunState::Diverged(divergence) => diverged = Some(divergence),
+                RunState::Diverged(divergence) => {
+                    dir.verify()?;
+                    diverged = Some(divergence);
+                }
                 RunState::Empty | RunState::Unfinished => {}
             }
             Ok(RowResult { row, run, diverged, stale: false })

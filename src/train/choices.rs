@@ -9,9 +9,11 @@
 
 use crate::backend::ComputeDevice;
 use crate::data::layout::ImageFormat;
+use crate::data::profile::{MAX_HEIGHT, MAX_WIDTH};
 use crate::error::{Error, Result};
 use crate::nn::EncoderKind;
 use crate::train::config::{EncoderInit, PoseInit, TrainConfig, TrainingSignal, WeightsFile};
+use crate::train::inputs::MAX_BATCH_SIZE;
 
 /// The choices of one run beyond its row, profile and seed.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -60,7 +62,8 @@ impl RunChoices {
     /// `config` with these choices.
     ///
     /// # Errors
-    /// A resolution that is not a multiple of 32 of at least 64x64 or a batch size of 0;
+    /// A resolution that is not a multiple of 32 from 64x64 to the synthetic data's
+    /// maximum (2048x1024), a batch size of 0 or above [`MAX_BATCH_SIZE`];
     /// depth-encoder weights without pose-encoder weights for a depth encoder that is not a
     /// ResNet-18 (the pose encoder is one, so the depth encoder's file does not fit it).
     pub fn apply(&self, config: TrainConfig) -> Result<TrainConfig> {
@@ -69,20 +72,23 @@ impl RunChoices {
             config = config.with_steps(steps);
         }
         if let Some((width, height)) = self.resolution {
-            let valid = |v: u32| v >= 64 && v.is_multiple_of(32);
-            if !valid(width) || !valid(height) {
+            let valid = |v: u32, max: u32| v >= 64 && v <= max && v.is_multiple_of(32);
+            if !valid(width, MAX_WIDTH) || !valid(height, MAX_HEIGHT) {
                 return Err(Error::invalid(
                     "--resolution",
                     format!(
-                        "expected a width and height that are multiples of 32, at least 64 (the encoders downsample 32x), found {width}x{height}"
+                        "expected a width and height that are multiples of 32, at least 64 (the encoders downsample 32x) and at most {MAX_WIDTH}x{MAX_HEIGHT}, found {width}x{height}"
                     ),
                 ));
             }
             config.resolution = (width, height);
         }
         if let Some(batch_size) = self.batch_size {
-            if batch_size == 0 {
-                return Err(Error::invalid("--batch-size", "expected at least 1, found 0"));
+            if batch_size == 0 || batch_size > MAX_BATCH_SIZE {
+                return Err(Error::invalid(
+                    "--batch-size",
+                    format!("expected 1 to {MAX_BATCH_SIZE} samples per step, found {batch_size}"),
+                ));
             }
             config.batch_size = batch_size;
         }

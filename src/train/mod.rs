@@ -16,6 +16,7 @@
 //! | [`loss_constants`] | the loss's shared constants; the uncertainty and motion terms' forms |
 //! | [`loss`] | the loss of a step, one function per axis, composed from [`crate::ops`] |
 //! | [`data`] | the run's data directory: generated, manifest-checked |
+//! | [`inputs`] | what a run reads, opened and checked before its folder is created |
 //! | [`batches`] | a split as frame triplets; a training step's batch and oracle |
 //! | [`checkpoint`] | model, Adam state and run state; resume |
 //! | [`run`] | the loop, the divergence guard, the outputs in `runs/<profile>/<row>/` (through [`crate::record`]) |
@@ -53,6 +54,7 @@ pub mod curve;
 pub mod data;
 pub mod evaluate;
 pub mod fingerprint;
+pub mod inputs;
 pub mod loss;
 pub mod loss_constants;
 pub mod mask_truth;

@@ -104,6 +104,8 @@ pub fn prepare(config: &TrainConfig, options: &RunOptions) -> Result<StartingPoi
 /// resumed checkpoint of other settings, a prerequisite that fails, a non-finite loss
 /// ([`Error::Diverged`]), or any I/O failure.
 pub fn run_row(config: &TrainConfig, options: &RunOptions) -> Result<RunStatus> {
+    // Before anything is created, the lock file's folders included.
+    crate::train::inputs::check_memory(config)?;
     let dir = run_dir(&options.runs_dir, config);
     let _lock = crate::data::io::lock_or_refuse(&dir, "training a run in")?;
     // The row's own folder is checked before a prerequisite trains for it.

@@ -372,6 +372,9 @@ pub fn rerun_command(args: &ReproduceOptions, row: &str, flag: &str) -> String {
     job_command(args, row, args.seed, flag)
 }
 
+/// The most seeds one `--plan` prints jobs for.
+pub const MAX_PLAN_SEEDS: u64 = 100_000;
+
 /// The campaign of `args` as independent jobs ([`ReproduceOptions::plan`]): for each of the
 /// `--seeds` seeds from `--seed` upward, every selected row, each line a complete command
 /// that trains that row with that seed (`--resume`, or `--force` when given). Lines are seed
@@ -379,11 +382,23 @@ pub fn rerun_command(args: &ReproduceOptions, row: &str, flag: &str) -> String {
 /// A row whose run is another selected row's ([`TableRow::run_id`]: ResNet-18 beside M3) has
 /// no job of its own: two jobs would train one run folder.
 ///
+/// The lines are made as they are read, so a campaign of many seeds starts printing at once
+/// and holds one line in memory.
+///
 /// # Errors
-/// As [`selected_rows`]; a seed range past `u64::MAX`.
-pub fn plan(args: &ReproduceOptions) -> Result<Vec<String>> {
+/// As [`selected_rows`]; more than [`MAX_PLAN_SEEDS`] seeds, or a seed range past `u64::MAX`.
+pub fn plan(args: &ReproduceOptions) -> Result<impl Iterator<Item = String> + '_> {
     let rows = selected_rows(args)?;
     let flag = if args.force { "--force" } else { "--resume" };
+    if args.seeds > MAX_PLAN_SEEDS {
+        return Err(Error::invalid(
+            "--seeds",
+            format!(
+                "expected at most {MAX_PLAN_SEEDS} seeds (each one a run of every selected row), found {}",
+                args.seeds
+            ),
+        ));
+    }
     let last = args.seed.checked_add(args.seeds - 1).ok_or_else(|| {
         Error::invalid(
             "--seeds",
@@ -393,15 +408,15 @@ pub fn plan(args: &ReproduceOptions) -> Result<Vec<String>> {
             ),
         )
     })?;
-    let mut jobs: Vec<&TableRow> = Vec::new();
-    for row in &rows {
+    let mut jobs: Vec<TableRow> = Vec::new();
+    for row in rows {
         if !jobs.iter().any(|job| job.run_id() == row.run_id()) {
             jobs.push(row);
         }
     }
-    Ok((args.seed..=last)
-        .flat_map(|seed| jobs.iter().map(move |row| job_command(args, &row.id, seed, flag)))
-        .collect())
+    Ok((args.seed..=last).flat_map(move |seed| {
+        jobs.clone().into_iter().map(move |row| job_command(args, &row.id, seed, flag))
+    }))
 }
 
 /// The `reproduce` command of `row` with `seed` and `flag`, repeating the options of `args`

@@ -25,7 +25,6 @@ use burn::tensor::Device;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::data::loader::KittiDataset;
-use crate::data::split_files::SplitFiles;
 use crate::determinism::checksum_bytes;
 use crate::error::{Error, Result};
 use crate::record::LossRow;
@@ -36,10 +35,10 @@ use crate::train::batches::{step_frames, triplets};
 use crate::train::checkpoint::{self, TrainingState};
 use crate::train::components::ComponentMeasure;
 use crate::train::config::{EncoderInit, PoseInit, TrainConfig};
-use crate::train::curve::{curve_point, predictions_saturation, validation_set};
-use crate::train::data::prepare_data;
-use crate::train::evaluate::{Predictions, depth_png, predict, run_metrics, test_set};
+use crate::train::curve::{curve_point, predictions_saturation};
+use crate::train::evaluate::{Predictions, depth_png, predict, run_metrics};
 use crate::train::fingerprint::cpu_fingerprint;
+use crate::train::inputs::RunInputs;
 use crate::train::mask_truth::MaskMeasure;
 use crate::train::model::Model;
 use crate::train::reference::{layout_prior_errors, truth_regions};
@@ -68,10 +67,11 @@ impl Curve {
         next_step: u64,
     ) -> Result<Curve> {
         let run = run.clone();
-        let LearningCurve::Every(every) = options.curve else {
+        let (LearningCurve::Every(every), Some(validation)) = (options.curve, &inputs.validation)
+        else {
             return Ok(Curve { due: None, points: Vec::new(), run });
         };
-        let validation = validation_set(&inputs.root, &inputs.splits, inputs.config)?;
+        let validation = validation.clone();
         let points = if next_step > 0 && run.curve().is_file() {
             let mut points = run.read_curve()?;
             points.retain(|p| p.step <= next_step);
@@ -129,39 +129,6 @@ pub fn run_dir(runs_dir: &Path, config: &TrainConfig) -> PathBuf {
     runs_dir.join(config.run_group().to_string()).join(&config.row)
 }
 
-/// What a run reads, opened and checked before anything is written.
-struct RunInputs<'a> {
-    config: &'a TrainConfig,
-    root: PathBuf,
-    splits: SplitFiles,
-    train: KittiDataset,
-    test: KittiDataset,
-    supervision: Supervision,
-}
-
-impl<'a> RunInputs<'a> {
-    /// The data (generated when missing), the splits, the training and test sets and what
-    /// the run learns from.
-    fn open(config: &'a TrainConfig, options: &RunOptions) -> Result<RunInputs<'a>> {
-        let root = prepare_data(config, options.data_dir.as_deref(), options.progress)?;
-        let splits = options.splits.clone().unwrap_or_else(|| SplitFiles::of_root(&root));
-        let train = triplets(config, &root, &splits.train)?;
-        let test = test_set(&root, &splits, config)?;
-        if train.len() < config.batch_size {
-            return Err(Error::invalid(
-                train.split_file().display().to_string(),
-                format!(
-                    "expected at least {} training samples (one batch), found {}",
-                    config.batch_size,
-                    train.len()
-                ),
-            ));
-        }
-        let supervision = Supervision::open(config, &root)?;
-        Ok(RunInputs { config, root, splits, train, test, supervision })
-    }
-}
-
 /// A run's networks, optimiser and state at its first step of this invocation.
 struct Trainer {
     model: Model,
@@ -205,9 +172,10 @@ enum Trained {
 /// needs first: this function never trains anything but `config`). The caller holds the lock
 /// of `dir` (as [`run_row`](crate::train::prerequisites::run_row) and the warm-up's `build_once` do) or is alone.
 ///
-/// Nothing is written into `dir` until the data, the test set and the initial networks
-/// are ready: a run refused for bad data (or anything else before training) leaves no
-/// folder behind, and a `--force` run refused that way keeps the run it would replace.
+/// Nothing is written into `dir` until every input is checked ([`RunInputs::open`]) and the
+/// initial networks are ready: a run refused for bad data (or anything else before training)
+/// leaves no folder behind. A `--force` run over an existing one trains beside it and
+/// replaces it only once it has ended ([`replace_run`]).
 ///
 /// # Errors
 /// An existing run directory without `--force`/`--resume`, a bad data directory or
@@ -219,8 +187,69 @@ pub fn run_row_in(
     dir: &Path,
     start: &StartingPoint,
 ) -> Result<RunStatus> {
+    check_run_dir(&RunDir::new(dir), config, options)?;
+    if options.force && dir.exists() {
+        return replace_run(config, options, dir, start);
+    }
+    train_in(config, options, dir, start)
+}
+
+/// `--force` over an existing run, as a transaction: the new run trains in a hidden sibling
+/// folder ([`replacement_dir`]) and replaces the old one only when it has ended (finished,
+/// or diverged: a deterministic outcome of this configuration). A run refused or failing for
+/// any other reason removes its own folder and leaves the old run as it was; one stopped by
+/// [`RunOptions::stop_after`] or killed stays in the hidden folder, which the next `--force`
+/// starts over.
+fn replace_run(
+    config: &TrainConfig,
+    options: &RunOptions,
+    dir: &Path,
+    start: &StartingPoint,
+) -> Result<RunStatus> {
+    let work = replacement_dir(dir);
+    if work.exists() {
+        std::fs::remove_dir_all(&work).map_err(|e| Error::io(&work, "removing", e))?;
+    }
+    let fresh = RunOptions { force: false, resume: false, ..options.clone() };
+    let status = train_in(config, &fresh, &work, start);
+    let ended = match &status {
+        Ok(RunStatus::Finished { .. }) | Err(Error::Diverged { .. }) => true,
+        Ok(RunStatus::Stopped { .. }) => return status,
+        Err(_) => false,
+    };
+    if !ended {
+        std::fs::remove_dir_all(&work).ok();
+        return status.map_err(|e| e.with_path_prefix(&work, dir));
+    }
+    let old = dir.with_file_name(format!(".{}.replaced", file_name(dir)));
+    std::fs::rename(dir, &old).map_err(|e| Error::io(dir, "moving the replaced run aside", e))?;
+    std::fs::rename(&work, dir).map_err(|e| Error::io(dir, "moving the new run into place", e))?;
+    std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, "removing the replaced run", e))?;
+    match status {
+        Ok(RunStatus::Finished { checksums, metrics, timing, .. }) => {
+            Ok(RunStatus::Finished { dir: dir.to_path_buf(), checksums, metrics, timing })
+        }
+        other => other.map_err(|e| e.with_path_prefix(&work, dir)),
+    }
+}
+
+/// The hidden sibling folder a `--force` run of `dir` trains in: `.<name>.replacing`.
+pub fn replacement_dir(dir: &Path) -> PathBuf {
+    dir.with_file_name(format!(".{}.replacing", file_name(dir)))
+}
+
+fn file_name(dir: &Path) -> String {
+    dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+}
+
+/// Trains and evaluates one run in `dir` ([`run_row_in`] without the replacement).
+fn train_in(
+    config: &TrainConfig,
+    options: &RunOptions,
+    dir: &Path,
+    start: &StartingPoint,
+) -> Result<RunStatus> {
     let run = RunDir::new(dir);
-    check_run_dir(&run, config, options)?;
     let inputs = RunInputs::open(config, options)?;
     // The device once: on a GPU backend each lookup enumerates the machine's devices.
     let eval_device = config.device.device()?;

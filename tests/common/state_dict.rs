@@ -62,6 +62,21 @@ pub fn torchvision_keys(block: BlockKind, layers: [usize; 4], w: usize) -> Vec<E
 /// Writes a safetensors file (8-byte little-endian header length, JSON header, raw data):
 /// each float tensor holds `values(name, count)`, each `num_batches_tracked` 1000.
 pub fn write_safetensors(path: &Path, entries: &[Entry], values: &dyn Fn(&str, usize) -> Vec<f32>) {
+    write_safetensors_of(path, entries, values, false);
+}
+
+/// [`write_safetensors`] with every float tensor stored as float16 zeros instead (a file as
+/// `model.half()` would save it; the values do not matter to a loader that refuses float16).
+pub fn write_float16_safetensors(path: &Path, entries: &[Entry]) {
+    write_safetensors_of(path, entries, &|_, count| vec![0.0; count], true);
+}
+
+fn write_safetensors_of(
+    path: &Path,
+    entries: &[Entry],
+    values: &dyn Fn(&str, usize) -> Vec<f32>,
+    float16: bool,
+) {
     let mut header = serde_json::Map::new();
     let mut data = Vec::new();
     for (name, shape, is_int) in entries {
@@ -69,14 +84,21 @@ pub fn write_safetensors(path: &Path, entries: &[Entry], values: &dyn Fn(&str, u
         let begin = data.len();
         if *is_int {
             data.extend_from_slice(&1000i64.to_le_bytes());
+        } else if float16 {
+            data.extend(std::iter::repeat_n(0u8, 2 * count));
         } else {
             for v in values(name, count) {
                 data.extend_from_slice(&v.to_le_bytes());
             }
         }
+        let dtype = match (*is_int, float16) {
+            (true, _) => "I64",
+            (false, true) => "F16",
+            (false, false) => "F32",
+        };
         header.insert(
             name.clone(),
-            serde_json::json!({"dtype": if *is_int {"I64"} else {"F32"}, "shape": shape, "data_offsets": [begin, data.len()]}),
+            serde_json::json!({"dtype": dtype, "shape": shape, "data_offsets": [begin, data.len()]}),
         );
     }
     let mut json = serde_json::to_string(&header).unwrap().into_bytes();

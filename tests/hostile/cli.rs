@@ -67,6 +67,7 @@ fn a_directory_or_a_link_loop_named_like_a_golden_file_is_an_error_not_a_missing
 #[test]
 fn report_refuses_an_out_file_it_did_not_write_unless_forced() {
     let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("r")).unwrap();
     let out = dir.path().join("photo.bin");
     let binary = [0u8, 159, 146, 150, 255, 1, 2];
     std::fs::write(&out, binary).unwrap();

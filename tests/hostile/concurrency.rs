@@ -51,6 +51,7 @@ fn a_second_trainer_of_the_same_run_is_refused_before_it_writes() {
 fn a_second_report_into_the_same_results_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let results = dir.path().join("results");
+    std::fs::create_dir(&results).unwrap();
     let _first = lock_or_refuse(&results, "recording runs into").unwrap();
     let second = run_in(dir.path(), &["report", "--profile", "smoke", "--out", "R.md"]);
     assert_exit(&second, 2);

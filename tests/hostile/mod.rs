@@ -1,11 +1,16 @@
-//! A hostile user's inputs (issue 19): concurrent writers, refused runs, filters that select
-//! nothing, outputs that are not ours, panics on parseable input, exit codes; and
-//! fuzz-style property tests of every parser.
+//! A hostile user's inputs: concurrent writers, refused runs, filters that select nothing,
+//! outputs that are not ours, panics on parseable input, exit codes; inputs checked before a
+//! run writes anything, `--force` as a transaction, records that report will not take
+//! corrupt; and fuzz-style property tests of every parser.
 
 mod cli;
 mod concurrency;
+mod exit_codes;
+mod force;
 mod parsers;
+mod records;
 mod refusals;
+mod validation;
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -1,6 +1,8 @@
 //! Fuzz-style property tests of every parser of user files: a real file, mutated (bytes
 //! flipped, deleted, inserted, duplicated, truncated), is either accepted or refused with an
-//! error that names the file; never a panic (proptest reports one as a failure).
+//! error that names the file; never a panic (proptest reports one as a failure). A run's
+//! mutated record file is recorded or refused by `report`'s recording, and a refusal
+//! changes nothing under the runs or the results.
 
 use std::path::{Path, PathBuf};
 
@@ -9,6 +11,7 @@ use monodepth_repro::data::kitti_format::CalibFile;
 use monodepth_repro::data::manifest::read_manifest;
 use monodepth_repro::data::splits::parse_split;
 use monodepth_repro::record::{Expected, RunChecksums, RunDir};
+use monodepth_repro::results::records::record_runs;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::{TrainConfig, TrainProfile};
 use proptest::prelude::*;
@@ -91,6 +94,43 @@ fn named_or_ok<T>(result: monodepth_repro::Result<T>, path: &Path) {
     }
 }
 
+/// A finished smoke R0 run with a learning curve, trained once per test process: the record
+/// files a mutated copy of which [`record_runs`] must take or refuse.
+fn recorded_run() -> &'static Path {
+    static RUN: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let options = monodepth_repro::train::RunOptions {
+            curve: monodepth_repro::train::LearningCurve::Every(1),
+            ..crate::train::options(dir.path(), monodepth_repro::train::run::Checkpoints::Off)
+        };
+        let config =
+            TrainConfig::resolve(&crate::train::row("R0"), TrainProfile::Smoke, DEFAULT_RUN_SEED)
+                .unwrap();
+        crate::train::finished(&config, &options);
+        dir
+    })
+    .path()
+}
+
+/// Every file under `dir` with its bytes.
+fn tree_bytes(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(folder) = stack.pop() {
+        for entry in std::fs::read_dir(&folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                files.push((path.clone(), std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
 fn fixture(path: &str) -> (PathBuf, Vec<u8>) {
     let path = crate::common::repo_root().join(path);
     let bytes = std::fs::read(&path).unwrap();
@@ -165,6 +205,39 @@ proptest! {
         let bytes = serde_json::to_vec_pretty(&config).unwrap();
         let (dir, path) = write_mutated("config.json", &apply(&bytes, &edits));
         named_or_ok(RunDir::new(dir.path()).holds(Expected::Resolved), &path);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn a_mutated_run_file_is_recorded_or_refused_by_name_and_a_refusal_changes_nothing(
+        file in prop::sample::select(RunDir::RECORD_FILES.iter().filter(|f| **f != RunDir::DIVERGED).copied().collect::<Vec<_>>()),
+        edits in edits(),
+    ) {
+        let scratch = tempfile::tempdir().unwrap();
+        let (runs, results) = (scratch.path().join("runs"), scratch.path().join("results"));
+        let run = runs.join("smoke/R0");
+        std::fs::create_dir_all(&run).unwrap();
+        for name in RunDir::RECORD_FILES {
+            let from = recorded_run().join("smoke/R0").join(name);
+            if from.is_file() {
+                std::fs::copy(&from, run.join(name)).unwrap();
+            }
+        }
+        record_runs(&runs, &results, "smoke").unwrap();
+        let before = (tree_bytes(&runs), tree_bytes(&results));
+        let path = run.join(file);
+        let mutated = apply(&std::fs::read(&path).unwrap(), &edits);
+        std::fs::write(&path, &mutated).unwrap();
+        let runs_after_edit = tree_bytes(&runs);
+        if let Err(error) = record_runs(&runs, &results, "smoke") {
+            let message = error.to_string();
+            prop_assert!(message.contains(&run.display().to_string()), "{message} names no file of {}", run.display());
+            prop_assert!(tree_bytes(&results) == before.1, "a refusal changed results/: {message}");
+            prop_assert!(tree_bytes(&runs) == runs_after_edit, "a refusal changed runs/: {message}");
+        }
     }
 }
 

@@ -44,8 +44,10 @@ fn a_run_folder_says_what_it_holds() {
     std::fs::write(dir.config(), serde_json::to_vec_pretty(&value).unwrap()).unwrap();
     assert_eq!(dir.state(resolved).unwrap(), RunState::Stale);
     assert_eq!(dir.state(Expected::Config(&config)).unwrap(), RunState::Stale);
+    // A file that is not JSON is corrupt, not another version's configuration.
     std::fs::write(dir.config(), "not json").unwrap();
-    assert_eq!(dir.state(resolved).unwrap(), RunState::Stale, "an unreadable config.json");
+    let error = dir.state(resolved).unwrap_err().to_string();
+    assert!(error.contains("config.json") && error.contains("corrupt"), "{error}");
     assert_eq!(RunDir::RECORD_FILES[0], "config.json");
     assert_eq!(dir.loss(), root.path().join("S2").join("loss.csv"));
 }
@@ -86,11 +88,9 @@ fn warmups_are_judged_as_warmups() {
     assert_eq!(row_dir.kind(), RunKind::Row);
     std::fs::create_dir_all(row_dir.path()).unwrap();
     row_dir.write_config(&warmup).unwrap();
-    assert_eq!(
-        row_dir.state(Expected::Resolved).unwrap(),
-        RunState::Stale,
-        "a warm-up's, not M3's"
-    );
+    // A warm-up's configuration in M3's folder names another row: a corrupt record.
+    let error = row_dir.state(Expected::Resolved).unwrap_err().to_string();
+    assert!(error.contains("corrupt") && error.contains("found S1"), "{error}");
 }
 
 /// A record of a newer layout than this code reads is refused by name, not misread.

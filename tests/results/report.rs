@@ -39,6 +39,17 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
         r#"{"step": 7, "term": "smoothness", "value": "NaN"}"#,
     )
     .unwrap();
+    // As a diverged run leaves it: the loss of the seven steps before the divergence.
+    let names = monodepth_repro::train::supervision::Supervision::term_names(&resolve("S1"));
+    let rows: Vec<monodepth_repro::record::LossRow> = (0..7)
+        .map(|step| monodepth_repro::record::LossRow {
+            step,
+            learning_rate: 1e-4,
+            total: 1.0,
+            terms: vec![1.0 / names.len() as f64; names.len()],
+        })
+        .collect();
+    monodepth_repro::record::RunDir::new(&s1).write_loss(&names, &rows).unwrap();
     let out = runs.path().join("REPRODUCING.md");
     let (begin, end) = (begin_marker("smoke"), end_marker("smoke"));
     std::fs::write(&out, format!("# Title\n\nbefore\n\n{begin}\nold\n{end}\n\nafter\n")).unwrap();

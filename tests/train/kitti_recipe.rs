@@ -96,7 +96,7 @@ fn fabricate(root: &Path, splits: &Path) {
 
 /// A full-width ResNet-18 state dict in torchvision's layout: batch norms at identity,
 /// convolutions uniform in +-0.05 (a plausible scale; the values only need to be the file's).
-fn resnet18_weights(path: &Path) {
+pub(crate) fn resnet18_weights(path: &Path) {
     let entries = torchvision_keys(BlockKind::Basic, [2, 2, 2, 2], 64);
     let values = |name: &str, count: usize| -> Vec<f32> {
         let batch_norm =
@@ -115,15 +115,18 @@ fn sha256(path: &Path) -> String {
     Sha256::digest(std::fs::read(path).unwrap()).iter().map(|b| format!("{b:02x}")).collect()
 }
 
-struct Tree {
-    _dir: tempfile::TempDir,
-    root: PathBuf,
-    splits: PathBuf,
-    weights: PathBuf,
-    runs: PathBuf,
+/// A fabricated KITTI tree ([`fabricate`]) with weights and a runs folder, in a scratch folder.
+pub(crate) struct Tree {
+    pub(crate) _dir: tempfile::TempDir,
+    pub(crate) root: PathBuf,
+    pub(crate) splits: PathBuf,
+    pub(crate) weights: PathBuf,
+    pub(crate) runs: PathBuf,
 }
 
-fn tree() -> Tree {
+pub(crate) const TREE_DRIVE: &str = DRIVE;
+
+pub(crate) fn tree() -> Tree {
     let dir = tempfile::tempdir().unwrap();
     let (root, splits) = (dir.path().join("kitti_raw"), dir.path().join("monodepth2/splits"));
     fabricate(&root, &splits);
@@ -133,7 +136,18 @@ fn tree() -> Tree {
     Tree { root, splits, weights, runs, _dir: dir }
 }
 
-fn reproduce(tree: &Tree, weights: &Path, ext: &str) -> std::process::Output {
+/// `reproduce M3 --profile full` on the tree: 128x64, batch 2, one step (seconds).
+pub(crate) fn reproduce(tree: &Tree, weights: &Path, ext: &str) -> std::process::Output {
+    reproduce_with(tree, weights, ext, &[])
+}
+
+/// [`reproduce`] with `extra` arguments appended.
+pub(crate) fn reproduce_with(
+    tree: &Tree,
+    weights: &Path,
+    ext: &str,
+    extra: &[&str],
+) -> std::process::Output {
     let args = [
         "reproduce",
         "M3",
@@ -156,6 +170,7 @@ fn reproduce(tree: &Tree, weights: &Path, ext: &str) -> std::process::Output {
         "--runs",
         tree.runs.to_str().unwrap(),
     ];
+    let args: Vec<&str> = args.iter().copied().chain(extra.iter().copied()).collect();
     run_in(&crate::common::repo_root(), &args)
 }
 

@@ -8,7 +8,7 @@ mod config;
 mod curve;
 mod determinism;
 mod device;
-mod kitti_recipe;
+pub(crate) mod kitti_recipe;
 mod loss_axes;
 mod oracle;
 mod plan;

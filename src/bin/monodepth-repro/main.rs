@@ -105,8 +105,15 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             let options = ReproduceOptions::from(args);
             match options.mode {
                 ReproduceMode::Plan => {
+                    use std::io::Write;
+                    let mut out = std::io::stdout().lock();
                     for job in plan(&options)? {
-                        println!("{job}");
+                        match writeln!(out, "{job}") {
+                            Ok(()) => {}
+                            // A reader that stops early (`| head`) has what it wanted.
+                            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => break,
+                            Err(e) => return Err(e.into()),
+                        }
                     }
                 }
                 ReproduceMode::Train => monodepth_repro::train::reproduce::reproduce(&options)?,
