@@ -185,10 +185,9 @@ fn apply<M: ModuleSnapshot>(
     mut module: M,
     path: &Path,
 ) -> Result<(M, Problems, LoadReport)> {
-    let mut problems = Problems::default();
     // Before any tensor reaches the module: a float16 tensor would reach a float32 kernel,
     // a NaN would surface only as a diverged run.
-    problems.unusable = unusable_tensors(store, path)?;
+    let mut problems = Problems { unusable: unusable_tensors(store, path)?, ..Problems::default() };
     if !problems.unusable.is_empty() {
         return Ok((module, problems, LoadReport::default()));
     }

@@ -39,13 +39,13 @@ impl RunDir {
         if let Some(steps) = steps_trained {
             self.verify_loss(&config, steps)?;
         }
-        if let Some(diagnostics) = self.read_diagnostics()? {
-            if diagnostics.row != config.row {
-                return Err(corrupt(
-                    self.diagnostics(),
-                    format!("row: expected {}, found {}", config.row, diagnostics.row),
-                ));
-            }
+        if let Some(diagnostics) = self.read_diagnostics()?
+            && diagnostics.row != config.row
+        {
+            return Err(corrupt(
+                self.diagnostics(),
+                format!("row: expected {}, found {}", config.row, diagnostics.row),
+            ));
         }
         self.read_timing()?;
         if self.curve().is_file() {
