@@ -241,6 +241,47 @@ proptest! {
     }
 }
 
+/// A width-4 ResNet-18 state dict in torchvision's layout, written once: the weights file a
+/// mutated copy of which the loader must take or refuse.
+fn small_weights() -> &'static [u8] {
+    static BYTES: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    BYTES.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("resnet18_w4.safetensors");
+        let entries = crate::common::state_dict::torchvision_keys(
+            monodepth_repro::nn::resnet::BlockKind::Basic,
+            [2, 2, 2, 2],
+            4,
+        );
+        crate::common::state_dict::write_safetensors(&path, &entries, &|_, n| vec![0.01; n]);
+        std::fs::read(&path).unwrap()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Edits near the start reach the header (its length and JSON), later ones the data.
+    #[test]
+    fn a_mutated_weights_file_loads_or_is_refused_by_name(edits in edits()) {
+        let bytes = small_weights();
+        let head: Vec<Edit> = edits
+            .into_iter()
+            .map(|e| match e {
+                Edit::Flip(i, b) => Edit::Flip(i % 600, b),
+                Edit::Delete(i, n) => Edit::Delete(i % 600, n),
+                Edit::Insert(i, c) => Edit::Insert(i % 600, c),
+                Edit::Duplicate(i, n) => Edit::Duplicate(i % 600, n),
+                Edit::Truncate(i) => Edit::Truncate(i),
+            })
+            .collect();
+        let (_dir, path) = write_mutated("weights.safetensors", &apply(bytes, &head));
+        let device = monodepth_repro::backend::default_device();
+        let encoder = monodepth_repro::nn::ResNetConfig::resnet18().with_base_width(4).init(&device);
+        named_or_ok(monodepth_repro::nn::weights::load_torchvision_resnet(encoder, &path), &path);
+    }
+}
+
 #[test]
 fn a_golden_shape_whose_element_count_overflows_is_refused_not_a_panic() {
     let text =
