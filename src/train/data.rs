@@ -62,11 +62,15 @@ pub fn prepare_data(
     };
     build_once(&root, || root.exists(), wait, || generate_with_progress(&spec, &root, progress))?;
     let info_path = root.join("dataset.json");
-    let bytes = crate::data::io::read(&info_path).map_err(|_| {
-        Error::invalid(
+    let bytes = crate::data::io::read(&info_path).map_err(|e| match e {
+        // Only a file that is not there is "missing": permission denied is said as such.
+        Error::Io { cause, .. } if cause.kind() == std::io::ErrorKind::PermissionDenied => {
+            Error::io(&info_path, "reading", cause)
+        }
+        _ => Error::invalid(
             root.display().to_string(),
             "expected a synthetic dataset (dataset.json is missing); pass --data with a directory made by `data generate`, or a new directory",
-        )
+        ),
     })?;
     let info: DatasetInfo = serde_json::from_slice(&bytes).map_err(|e| {
         Error::parse(&info_path, format!("expected the generator's dataset.json: {e}"))
