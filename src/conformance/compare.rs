@@ -13,8 +13,14 @@ pub struct CaseReport {
     pub function: String,
     /// Largest `|actual - expected|` over all outputs (infinite for a non-finite actual).
     pub max_abs: f64,
-    /// Largest `|actual - expected| / |expected|` over elements with `expected != 0`.
+    /// Largest `|actual - expected| / |expected|` over the elements where the relative term
+    /// of the tolerance is the larger one (`rel * |expected| > abs`): elsewhere a relative
+    /// error says nothing (an expected 1e-9 against an actual 0 is a relative error of 1, and
+    /// within tolerance).
     pub max_rel: f64,
+    /// Largest `|actual - expected| / (abs + rel * |expected|)`: the share of the tolerance
+    /// the worst element uses (at most 1 in a passing case; infinite for a non-finite actual).
+    pub worst: f64,
     /// What failed, one line each; empty when the case passes.
     pub problems: Vec<String>,
 }
@@ -32,6 +38,7 @@ impl CaseReport {
             function: function.into(),
             max_abs: 0.0,
             max_rel: 0.0,
+            worst: 0.0,
             problems: vec![problem],
         }
     }
@@ -52,6 +59,7 @@ pub fn compare_outputs(
         function: function.into(),
         max_abs: 0.0,
         max_rel: 0.0,
+        worst: 0.0,
         problems: Vec::new(),
     };
     for (name, want) in expected {
@@ -67,24 +75,33 @@ pub fn compare_outputs(
             continue;
         }
         let mut failures = 0usize;
-        let mut first = None;
+        // The element that uses the most of its tolerance: (share, index, expected, actual).
+        let mut worst: Option<(f64, usize, f32, f32)> = None;
         for (index, (&e, &a)) in want.data.iter().zip(&got.data).enumerate() {
             let abs = if a.is_finite() { ((a as f64) - (e as f64)).abs() } else { f64::INFINITY };
             report.max_abs = report.max_abs.max(abs);
-            if e != 0.0 {
+            let relative_bound = tolerance.rel * (e as f64).abs();
+            if relative_bound > tolerance.abs {
                 report.max_rel = report.max_rel.max(abs / (e as f64).abs());
             }
+            // An exact match uses none of a tolerance, even of an exact one (abs = rel = 0).
+            let share = if abs == 0.0 { 0.0 } else { abs / (tolerance.abs + relative_bound) };
+            report.worst = report.worst.max(share);
             if !tolerance.accepts(e, a) {
                 failures += 1;
-                first.get_or_insert((index, e, a));
+                if worst.is_none_or(|(w, ..)| share > w) {
+                    worst = Some((share, index, e, a));
+                }
             }
         }
-        if let Some((index, e, a)) = first {
+        if let Some((share, index, e, a)) = worst {
             report.problems.push(format!(
-                "output `{name}`: {failures} of {} elements outside tolerance (abs {}, rel {}); first at flat index {index}: expected {e}, found {a}",
+                "output `{name}`: {failures} of {} elements outside tolerance (abs {}, rel {}); the worst at index {} of shape {:?}: expected {e}, found {a} ({share:.3e} times the tolerance)",
                 want.data.len(),
                 tolerance.abs,
-                tolerance.rel
+                tolerance.rel,
+                multi_index(index, &want.shape),
+                want.shape
             ));
         }
     }
@@ -92,4 +109,18 @@ pub fn compare_outputs(
         report.problems.push(format!("unexpected output `{name}`"));
     }
     report
+}
+
+/// The row-major multi-index `[i0, i1, ...]` of flat `index` in `shape`, as text.
+fn multi_index(index: usize, shape: &[usize]) -> String {
+    let mut rest = index;
+    let mut parts = vec![0usize; shape.len()];
+    for (axis, &size) in shape.iter().enumerate().rev() {
+        if size > 0 {
+            parts[axis] = rest % size;
+            rest /= size;
+        }
+    }
+    let parts: Vec<String> = parts.iter().map(usize::to_string).collect();
+    format!("[{}]", parts.join(", "))
 }

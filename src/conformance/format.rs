@@ -187,11 +187,17 @@ struct RawCase {
 #[serde(deny_unknown_fields)]
 struct RawTensor {
     shape: Vec<usize>,
+    /// A flat list in row-major order, or lists nested as the shape is (numpy's `.tolist()`).
+    data: serde_json::Value,
+}
+
+/// A tensor's shape and its numbers in row-major order.
+struct FlatTensor {
+    shape: Vec<usize>,
     data: Vec<RawNumber>,
 }
 
-#[derive(Deserialize)]
-#[serde(untagged)]
+/// One number of a tensor's `data` as read: a JSON number, or text (a quoted non-finite).
 enum RawNumber {
     Number(f64),
     Text(String),
@@ -243,7 +249,99 @@ fn parse_case(value: &serde_json::Value, file: &str, index: usize) -> Result<Cas
     })
 }
 
+/// The numbers of a tensor's `data`: a flat list, or lists nested exactly as `shape` is
+/// (each level as long as its axis), flattened in row-major order.
+///
+/// # Errors
+/// Anything else, naming the field and the depth at which the nesting departs from the shape.
+fn flat_data(
+    data: serde_json::Value,
+    shape: &[usize],
+    label: &str,
+    field: &str,
+) -> Result<Vec<RawNumber>> {
+    let serde_json::Value::Array(items) = data else {
+        return Err(Error::invalid(
+            label,
+            format!("field `{field}.data`: expected a list of numbers, found {}", kind(&data)),
+        ));
+    };
+    let nested = items.iter().any(serde_json::Value::is_array);
+    if !nested {
+        return items.into_iter().enumerate().map(|(i, v)| leaf(v, label, field, &[i])).collect();
+    }
+    let mut out = Vec::new();
+    flatten(serde_json::Value::Array(items), shape, &mut Vec::new(), &mut out, label, field)?;
+    Ok(out)
+}
+
+fn flatten(
+    value: serde_json::Value,
+    shape: &[usize],
+    at: &mut Vec<usize>,
+    out: &mut Vec<RawNumber>,
+    label: &str,
+    field: &str,
+) -> Result<()> {
+    let depth = at.len();
+    let Some(&size) = shape.get(depth) else {
+        out.push(leaf(value, label, field, at)?);
+        return Ok(());
+    };
+    let where_ = || {
+        let index: Vec<String> = at.iter().map(|i| format!("[{i}]")).collect();
+        format!("field `{field}.data{}`", index.join(""))
+    };
+    let serde_json::Value::Array(items) = value else {
+        return Err(Error::invalid(
+            label,
+            format!(
+                "{}: a nested data list must follow the shape {shape:?}: expected a list of {size} at depth {depth}, found {}",
+                where_(),
+                kind(&value)
+            ),
+        ));
+    };
+    if items.len() != size {
+        return Err(Error::invalid(
+            label,
+            format!(
+                "{}: a nested data list must follow the shape {shape:?}: expected {size} items at depth {depth}, found {}",
+                where_(),
+                items.len()
+            ),
+        ));
+    }
+    for (i, item) in items.into_iter().enumerate() {
+        at.push(i);
+        flatten(item, shape, at, out, label, field)?;
+        at.pop();
+    }
+    Ok(())
+}
+
+/// One number of a tensor (a non-finite one is quoted by [`json_text::quote_non_finite`]).
+fn leaf(value: serde_json::Value, label: &str, field: &str, at: &[usize]) -> Result<RawNumber> {
+    match value {
+        serde_json::Value::Number(n) => Ok(RawNumber::Number(n.as_f64().unwrap_or(f64::NAN))),
+        serde_json::Value::String(s) => Ok(RawNumber::Text(s)),
+        other => {
+            let index: Vec<String> = at.iter().map(|i| format!("[{i}]")).collect();
+            Err(Error::invalid(
+                label,
+                format!(
+                    "field `{field}.data{}`: expected a number, found {}",
+                    index.join(""),
+                    kind(&other)
+                ),
+            ))
+        }
+    }
+}
+
 fn convert_tensor(raw: RawTensor, label: &str, field: &str) -> Result<HostTensor> {
+    let numbers = flat_data(raw.data, &raw.shape, label, field)?;
+    let raw = FlatTensor { shape: raw.shape, data: numbers };
     let Some(count) = raw.shape.iter().try_fold(1usize, |n, &d| n.checked_mul(d)) else {
         return Err(Error::invalid(
             label,

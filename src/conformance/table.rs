@@ -17,8 +17,10 @@ pub struct FunctionRow {
     pub missing: usize,
     /// Largest absolute error.
     pub max_abs: f64,
-    /// Largest relative error.
+    /// Largest relative error where the relative tolerance applies ([`CaseReport::max_rel`]).
     pub max_rel: f64,
+    /// Largest share of the tolerance an element uses ([`CaseReport::worst`]).
+    pub worst: f64,
 }
 
 /// Totals per function, in registry order (functions with nothing to report are left out).
@@ -39,6 +41,7 @@ pub fn rows(cases: &[CaseReport], missing: &[CaseRef]) -> Vec<FunctionRow> {
                 missing,
                 max_abs: mine.iter().map(|c| c.max_abs).fold(0.0, f64::max),
                 max_rel: mine.iter().map(|c| c.max_rel).fold(0.0, f64::max),
+                worst: mine.iter().map(|c| c.worst).fold(0.0, f64::max),
                 function,
             })
         })
@@ -56,16 +59,19 @@ pub fn render(
     let rows = rows(cases, missing);
     let width = rows.iter().map(|r| r.function.len()).chain([8]).max().unwrap_or(8);
     let mut out = format!(
-        "{:<width$}  {:>5}  {:>6}  {:>7}  {:>10}  {:>10}  result\n",
-        "function", "cases", "failed", "missing", "max abs", "max rel"
+        "{:<width$}  {:>5}  {:>6}  {:>7}  {:>10}  {:>10}  {:>10}  result\n",
+        "function", "cases", "failed", "missing", "max abs", "max rel", "worst/tol"
     );
     for r in &rows {
         let result = if r.failed == 0 && r.missing == 0 { "pass" } else { "FAIL" };
         out.push_str(&format!(
-            "{:<width$}  {:>5}  {:>6}  {:>7}  {:>10.3e}  {:>10.3e}  {result}\n",
-            r.function, r.cases, r.failed, r.missing, r.max_abs, r.max_rel
+            "{:<width$}  {:>5}  {:>6}  {:>7}  {:>10.3e}  {:>10.3e}  {:>10.3e}  {result}\n",
+            r.function, r.cases, r.failed, r.missing, r.max_abs, r.max_rel, r.worst
         ));
     }
+    out.push_str(
+        "(max rel: over the elements where the relative tolerance applies; worst/tol: the largest |actual - expected| / (abs + rel |expected|), at most 1 when a case passes)\n",
+    );
     let failed: Vec<&CaseReport> = cases.iter().filter(|c| !c.passed()).collect();
     out.push_str(&format!(
         "{} cases compared, {} passed, {} failed, {} missing, {} unknown\n",

@@ -103,6 +103,12 @@ impl VerifyReport {
 pub fn verify(candidate_dir: &Path, reference_dir: &Path, filter: &Filter) -> Result<VerifyReport> {
     let families = filter.families()?;
     filter.check_function()?;
+    if !reference_dir.is_dir() {
+        return Err(Error::invalid(
+            reference_dir.display().to_string(),
+            "expected the reference goldens (a directory of <family>.json files), found none here: run verify from the repository's root, or pass --reference <repository>/fixtures/goldens",
+        ));
+    }
     let candidates = read_candidates(candidate_dir)?;
     let mut report = VerifyReport::default();
     for (family, path) in family_files(reference_dir, &families)? {

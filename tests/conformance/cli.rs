@@ -100,3 +100,130 @@ fn goldens_write_twice_gives_identical_files_and_check_passes() {
     let output = run(&["goldens", "check", "--dir", a.path().to_str().unwrap()]);
     assert_eq!(output.status.code(), Some(0), "{}", text(&output));
 }
+
+/// `data` as numpy's `.tolist()` writes it: lists nested as the shape is.
+fn nest(data: &[Value], shape: &[usize]) -> Value {
+    match shape {
+        [] | [_] => Value::Array(data.to_vec()),
+        [first, rest @ ..] => {
+            let step = data.len() / first.max(&1);
+            Value::Array((0..*first).map(|i| nest(&data[i * step..(i + 1) * step], rest)).collect())
+        }
+    }
+}
+
+/// Every output of every case of `family` in `dir` with its data nested as its shape.
+fn nest_outputs(dir: &Path, family: &str) {
+    let path = dir.join(format!("{family}.json"));
+    let mut value: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for case in value["cases"].as_array_mut().unwrap() {
+        for (_, tensor) in case["outputs"].as_object_mut().unwrap() {
+            let shape: Vec<usize> = tensor["shape"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|d| d.as_u64().unwrap() as usize)
+                .collect();
+            let data = tensor["data"].as_array().unwrap().clone();
+            tensor["data"] = nest(&data, &shape);
+        }
+    }
+    std::fs::write(&path, value.to_string()).unwrap();
+}
+
+#[test]
+fn nested_data_lists_as_numpy_writes_them_are_accepted() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_goldens(dir.path());
+    nest_outputs(dir.path(), "geometry");
+    let output = run(&["verify", dir.path().to_str().unwrap(), "--family", "geometry"]);
+    assert_eq!(output.status.code(), Some(0), "{}", text(&output));
+}
+
+#[test]
+fn a_nested_data_list_that_does_not_follow_its_shape_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_goldens(dir.path());
+    let path = dir.path().join("geometry.json");
+    let mut value: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let case = &mut value["cases"][0];
+    let id = case["id"].as_str().unwrap().to_string();
+    let (name, tensor) = case["outputs"].as_object_mut().unwrap().iter_mut().next().unwrap();
+    let name = name.clone();
+    let count = tensor["data"].as_array().unwrap().len();
+    // Two rows of unequal length: no shape is followed.
+    tensor["data"] = serde_json::json!([[1.0], vec![0.0; count]]);
+    std::fs::write(&path, value.to_string()).unwrap();
+    let output = run(&["verify", dir.path().to_str().unwrap(), "--family", "geometry"]);
+    assert_eq!(output.status.code(), Some(2), "{}", text(&output));
+    let message = text(&output);
+    assert!(
+        message.contains(&id)
+            && message.contains(&format!("outputs.{name}.data"))
+            && message.contains("must follow the shape"),
+        "{message}"
+    );
+}
+
+#[test]
+fn verify_outside_the_repository_says_to_pass_the_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_goldens(dir.path());
+    let output = Command::new(env!("CARGO_BIN_EXE_monodepth-repro"))
+        .args(["verify", dir.path().to_str().unwrap()])
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2), "{}", text(&output));
+    assert!(text(&output).contains("--reference"), "{}", text(&output));
+}
+
+#[test]
+fn a_passing_table_shows_the_share_of_the_tolerance_and_a_failure_the_worst_elements_index() {
+    let passing = run(&["verify", goldens_dir().to_str().unwrap()]);
+    let table = text(&passing);
+    assert!(table.contains("worst/tol"), "{table}");
+    for line in table.lines().filter(|l| l.ends_with(" pass")) {
+        let numbers: Vec<f64> = line.split_whitespace().filter_map(|w| w.parse().ok()).collect();
+        let worst = numbers[numbers.len() - 1];
+        assert!(worst <= 1.0, "a passing row uses more than its tolerance: {line}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    copy_goldens(dir.path());
+    let path = dir.path().join("geometry.json");
+    let mut value: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let case = value["cases"]
+        .as_array_mut()
+        .unwrap()
+        .iter_mut()
+        .find(|c| {
+            c["outputs"]
+                .as_object()
+                .unwrap()
+                .values()
+                .any(|t| t["shape"].as_array().unwrap().len() >= 2)
+        })
+        .unwrap();
+    let (name, tensor) = case["outputs"]
+        .as_object_mut()
+        .unwrap()
+        .iter_mut()
+        .find(|(_, t)| t["shape"].as_array().unwrap().len() >= 2)
+        .unwrap();
+    let name = name.clone();
+    let last = tensor["data"].as_array().unwrap().len() - 1;
+    let shape: Vec<usize> =
+        tensor["shape"].as_array().unwrap().iter().map(|d| d.as_u64().unwrap() as usize).collect();
+    let value_at = tensor["data"][last].as_f64().unwrap();
+    tensor["data"][last] = serde_json::json!(value_at + 1000.0);
+    std::fs::write(&path, value.to_string()).unwrap();
+    let failing = run(&["verify", dir.path().to_str().unwrap(), "--family", "geometry"]);
+    let index: Vec<String> = shape.iter().map(|d| (d - 1).to_string()).collect();
+    let expected = format!("output `{name}`: 1 of");
+    let at = format!("the worst at index [{}]", index.join(", "));
+    assert!(
+        text(&failing).contains(&expected) && text(&failing).contains(&at),
+        "{}",
+        text(&failing)
+    );
+}

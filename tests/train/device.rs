@@ -84,6 +84,7 @@ fn the_goldens_summary_has_a_column_per_backend_and_fails_a_backend_that_did_not
         function: "ssim".to_string(),
         max_abs: 0.0,
         max_rel: 0.0,
+        worst: 0.0,
         problems,
     };
     let flex = vec![case("ssim/1", vec![]), case("ssim/2", vec![])];
