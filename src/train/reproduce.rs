@@ -11,7 +11,7 @@ use crate::experiment::TableRow;
 use crate::record::{Expected, RunChecksums, RunDir, RunMetrics, RunState, Timing};
 use crate::train::choices::RunChoices;
 use crate::train::config::{
-    DEFAULT_RUN_SEED, TrainConfig, TrainProfile, TrainingSignal, WeightsFile,
+    DEFAULT_RUN_SEED, EncoderInit, TrainConfig, TrainProfile, TrainingSignal, WeightsFile,
 };
 use crate::train::prerequisites::run_row;
 use crate::train::rows::{find_rows, table_rows};
@@ -187,6 +187,13 @@ pub fn reproduce(args: &ReproduceOptions) -> Result<()> {
                 continue;
             }
             None => {}
+        }
+        if config.profile == TrainProfile::Full
+            && !matches!(config.encoder_init, EncoderInit::Pretrained(_))
+        {
+            eprintln!(
+                "{progress}: warning: the full profile trains from randomly initialised encoders here; the paper starts from ImageNet weights: pass --encoder-weights FILE (torchvision's ResNet-18 state dict; docs/training.md, GPU backends)"
+            );
         }
         eprintln!(
             "{progress}: {} steps of batch {} at {}x{} ({} profile, seed {})",

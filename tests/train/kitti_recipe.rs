@@ -236,3 +236,39 @@ fn png_frames_asked_for_where_jpeg_ones_are_say_to_pass_ext_jpg() {
     );
     assert!(message.contains("eigen_zhou/train_files.txt line 1"), "{message}");
 }
+
+#[test]
+fn the_full_profile_without_imagenet_weights_says_so_before_training() {
+    let tree = tree();
+    let args = [
+        "reproduce",
+        "M3",
+        "--profile",
+        "full",
+        "--data",
+        tree.root.to_str().unwrap(),
+        "--split",
+        tree.splits.to_str().unwrap(),
+        "--ext",
+        "jpg",
+        "--resolution",
+        "128x64",
+        "--batch-size",
+        "2",
+        "--steps",
+        "1",
+        "--runs",
+        tree.runs.to_str().unwrap(),
+    ];
+    let output = run_in(&crate::common::repo_root(), &args);
+    assert!(
+        text(&output)
+            .contains("warning: the full profile trains from randomly initialised encoders"),
+        "{}",
+        text(&output)
+    );
+    // With the weights there is no warning.
+    let with = reproduce(&tree, &tree.weights, "jpg");
+    assert_exit(&with, 0);
+    assert!(!text(&with).contains("randomly initialised"), "{}", text(&with));
+}
