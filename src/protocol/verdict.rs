@@ -38,6 +38,17 @@ pub enum Verdict {
     Unresolved,
 }
 
+impl Verdict {
+    /// The verdict as the report prints it: `agrees`, `disagrees`, `unresolved`.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Agrees => "agrees",
+            Verdict::Disagrees => "disagrees",
+            Verdict::Unresolved => "unresolved",
+        }
+    }
+}
+
 /// Why a comparison got its verdict: the branch of [`classify`] taken.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reason {
@@ -64,6 +75,22 @@ pub enum Reason {
 }
 
 impl Reason {
+    /// The reason in words, as the report prints it.
+    pub fn words(self) -> &'static str {
+        match self {
+            Reason::TooFewSeeds => "fewer than two seeds",
+            Reason::SameDirection => "an effect in the paper's direction",
+            Reason::OppositeDirection => "an effect against the paper's direction",
+            Reason::EffectBeyondMargin => "an effect beyond the margin where the paper sees none",
+            Reason::EffectSizeUnclear => "an effect of unclear size where the paper sees none",
+            Reason::Equivalent => "no change beyond the margin, as the paper",
+            Reason::PaperEffectRuledOut => {
+                "no change beyond the margin: the paper's effect ruled out"
+            }
+            Reason::Inconclusive => "the interval holds both 0 and effects beyond the margin",
+        }
+    }
+
     /// The verdict this reason gives.
     pub fn verdict(self) -> Verdict {
         match self {

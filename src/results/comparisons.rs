@@ -135,9 +135,9 @@ const PRINTED_PRECISION: f64 = 0.001;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
     /// Both lower abs_rel, or both raise it.
-    Agrees,
+    SameSign,
     /// Opposite signs.
-    Disagrees,
+    OppositeSign,
     /// The paper prints the same abs_rel for both rows.
     PaperUnchanged,
     /// Our two runs give the same abs_rel at the paper's precision: the difference rounds to
@@ -165,15 +165,15 @@ impl Verdict {
             None => Verdict::NotRun,
             Some(_) if paper == 0.0 => Verdict::PaperUnchanged,
             Some(ours) if ours.abs() < PRINTED_PRECISION / 2.0 => Verdict::OursUnchanged,
-            Some(ours) if (ours < 0.0) == (paper < 0.0) => Verdict::Agrees,
-            Some(_) => Verdict::Disagrees,
+            Some(ours) if (ours < 0.0) == (paper < 0.0) => Verdict::SameSign,
+            Some(_) => Verdict::OppositeSign,
         }
     }
 
     fn text(self) -> &'static str {
         match self {
-            Verdict::Agrees => "agrees",
-            Verdict::Disagrees => "**disagrees**",
+            Verdict::SameSign => "same sign",
+            Verdict::OppositeSign => "**opposite sign**",
             Verdict::PaperUnchanged => "paper: no change",
             Verdict::OursUnchanged => "ours: no change",
             Verdict::NotRun => "not run",
@@ -278,9 +278,9 @@ pub fn render(results: &[RowResult]) -> String {
             Caveat::ConstantDepth => Verdict::ConstantDepth,
             Caveat::DifferentCpus => Verdict::DifferentCpus,
         };
-        if matches!(verdict, Verdict::Agrees | Verdict::Disagrees) {
+        if matches!(verdict, Verdict::SameSign | Verdict::OppositeSign) {
             decided += 1;
-            agree += usize::from(verdict == Verdict::Agrees);
+            agree += usize::from(verdict == Verdict::SameSign);
         }
         let ours_text = ours_delta.map(|d| format!("{d:+.3}")).unwrap_or_default();
         rows.push_str(&format!(
@@ -296,7 +296,7 @@ pub fn render(results: &[RowResult]) -> String {
     }
     format!(
         "The paper's ablations: change of abs_rel when one method is switched on (negative: it \
-         helps). Our sign agrees with the paper's in {agree} of the {decided} comparisons whose \
+         helps). Our sign is the paper's in {agree} of the {decided} comparisons whose \
          rows both ran on one kind of CPU and differ, in the paper and in ours, at the paper's \
          printed precision (ours by 0.0005 or more; one seed; differences of a few thousandths \
          are within what a seed can change).\n\n| change | rows | paper | ours | |\n|---|---|---|---|---|\n{rows}"

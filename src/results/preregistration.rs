@@ -238,13 +238,13 @@ pub fn render(registration: &Preregistration, outcomes: &[RegisteredOutcome]) ->
                     None => (String::new(), String::new()),
                 };
                 out.push_str(&format!(
-                    "| {} | {:+.3} | {} | {:+.4} | {interval} | {mde} | {:?} | {:?} |\n",
+                    "| {} | {:+.3} | {} | {:+.4} | {interval} | {mde} | {} | {} |\n",
                     c.name,
                     c.paper,
                     d.summary.n,
                     d.summary.mean,
-                    d.verdict(),
-                    d.reason
+                    d.verdict().word(),
+                    d.reason.words()
                 ));
             }
         }
@@ -288,7 +288,7 @@ pub fn forest_rows(outcomes: &[RegisteredOutcome]) -> Vec<crate::plots::forest::
                 .and_then(|d| d.test.as_ref())
                 .map(|t| (t.interval.lower, t.interval.upper)),
             verdict: match &o.decision {
-                Some(d) => format!("{:?}", d.verdict()).to_lowercase(),
+                Some(d) => d.verdict().word().to_string(),
                 None => "not run".to_string(),
             },
         })

@@ -266,7 +266,11 @@ pub fn render(
          differences of abs_rel over the seeds that ran both rows, with its interval at \
          Holm's level (family-wise 95%); the truth diagnostic: the same difference on the \
          pixels where the switched method acts and on the rest, or where the depth lies \
-         against its floor):\n\n\
+         against its floor). A verdict *agrees* when our interval supports what the paper \
+         reports (an effect in its direction, or no change beyond the margin where it sees \
+         none), *disagrees* when our interval rules it out (the other direction, an effect \
+         beyond the margin where the paper sees none, or no change where it sees one), and is \
+         *unresolved* otherwise (the interval holds both 0 and effects beyond the margin):\n\n\
          | claim | comparison | paper | ours | interval | seeds | verdict | truth diagnostic |\n\
          |---|---|---|---|---|---|---|---|\n",
         registration.steps.map_or_else(|| "the profile's".to_string(), |s| s.to_string()),
@@ -294,7 +298,7 @@ pub fn render(
                     d.test.as_ref().map_or_else(String::new, |t| {
                         format!("[{:+.4}, {:+.4}]", t.interval.lower, t.interval.upper)
                     }),
-                    format!("{:?}", d.verdict()).to_lowercase(),
+                    d.verdict().word().to_string(),
                 ),
             };
             out.push_str(&format!(

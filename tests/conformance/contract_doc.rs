@@ -23,7 +23,8 @@ fn sections(text: &str) -> Vec<(String, String)> {
 
 #[test]
 fn every_function_id_has_its_formula_and_reference_in_the_contract() {
-    let text = std::fs::read_to_string(crate::common::repo_root().join("docs/contract.md")).unwrap();
+    let text =
+        std::fs::read_to_string(crate::common::repo_root().join("docs/contract.md")).unwrap();
     let sections = sections(&text);
     let mut problems = Vec::new();
     for spec in all_functions() {

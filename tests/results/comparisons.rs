@@ -45,16 +45,16 @@ fn each_ablation_changes_exactly_what_it_names() {
 
 #[test]
 fn the_verdict_compares_signs() {
-    assert_eq!(Verdict::of(-0.002, Some(-0.05)), Verdict::Agrees);
-    assert_eq!(Verdict::of(0.004, Some(0.01)), Verdict::Agrees);
-    assert_eq!(Verdict::of(-0.002, Some(0.001)), Verdict::Disagrees);
-    assert_eq!(Verdict::of(0.004, Some(-0.01)), Verdict::Disagrees);
+    assert_eq!(Verdict::of(-0.002, Some(-0.05)), Verdict::SameSign);
+    assert_eq!(Verdict::of(0.004, Some(0.01)), Verdict::SameSign);
+    assert_eq!(Verdict::of(-0.002, Some(0.001)), Verdict::OppositeSign);
+    assert_eq!(Verdict::of(0.004, Some(-0.01)), Verdict::OppositeSign);
     assert_eq!(Verdict::of(0.0, Some(-0.01)), Verdict::PaperUnchanged);
     assert_eq!(Verdict::of(-0.01, Some(0.0)), Verdict::OursUnchanged);
     // Below the paper's printed precision (0.001) our sign says nothing either.
     assert_eq!(Verdict::of(0.003, Some(-0.0004)), Verdict::OursUnchanged);
     assert_eq!(Verdict::of(0.003, Some(0.0004)), Verdict::OursUnchanged);
-    assert_eq!(Verdict::of(0.003, Some(-0.0006)), Verdict::Disagrees);
+    assert_eq!(Verdict::of(0.003, Some(-0.0006)), Verdict::OppositeSign);
     assert_eq!(Verdict::of(-0.01, None), Verdict::NotRun);
 }
 
@@ -159,7 +159,7 @@ fn a_diverged_row_is_named_and_left_out_of_the_count() {
         ),
         "{text}"
     );
-    assert!(text.contains("| motion map | M1 → M3 | -0.002 | -0.010 | agrees |"), "{text}");
+    assert!(text.contains("| motion map | M1 → M3 | -0.002 | -0.010 | same sign |"), "{text}");
     assert!(text.contains("in 1 of the 1 comparisons"), "{text}");
 }
 
@@ -183,7 +183,7 @@ fn rows_from_different_cpus_are_named_and_left_out_of_the_count() {
         })
         .collect();
     let text = render(&results);
-    assert!(text.contains("| auto-mask | S1 → S2 | -0.004 | -0.100 | agrees |"), "{text}");
+    assert!(text.contains("| auto-mask | S1 → S2 | -0.004 | -0.100 | same sign |"), "{text}");
     assert!(
         text.contains(
             "| DW-SSIM | S2 → S4 | +0.004 | +0.010 | rows from different CPUs, not counted |"

@@ -87,8 +87,10 @@ fn the_registered_comparisons_are_decided_from_every_seeds_records() {
     let table = render(&p, &outcomes);
     assert!(table.contains("| min reprojection: R0 -> R1 |"), "{table}");
     assert!(table.contains("| auto-mask: R1 -> R2 | -0.002 | 0 | | | | not run | |"), "{table}");
-    let verdict = format!("{:?}", decision.verdict());
+    // The verdict and its reason in words, not as enum names.
+    let verdict = format!("| {} | {} |", decision.verdict().word(), decision.reason.words());
     assert!(table.contains(&verdict), "{table}");
+    assert!(!table.contains("Inconclusive") && !table.contains("Unresolved"), "{table}");
     assert!(!table.contains("Left out"), "{table}");
 
     // A seed whose two rows were computed on different kinds of CPU is left out and named.

@@ -119,8 +119,8 @@ fn the_report_shows_finished_diverged_and_stale_rows_beside_the_paper() {
     let unchanged = ours.abs() < 0.0005;
     let verdict = match (unchanged, ours < 0.0) {
         (true, _) => "ours: no change",
-        (false, true) => "agrees",
-        (false, false) => "**disagrees**",
+        (false, true) => "same sign",
+        (false, false) => "**opposite sign**",
     };
     let line = format!("| min reprojection | R0 → R1 | -0.002 | {ours:+.3} | {verdict} |");
     assert!(first.contains(&line), "{line} in {first}");
