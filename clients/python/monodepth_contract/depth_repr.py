@@ -2,7 +2,7 @@
 
 import numpy as np
 
-F32 = np.float32
+from monodepth_contract._common import F32, scalar_mean
 
 
 def scaled_disparity_to_depth(inputs, params):
@@ -40,24 +40,20 @@ def softplus_depth(inputs, params):
     return {"depth": np.where(x > threshold, x, soft).astype(F32)}
 
 
-def _mean_last_first(z):
-    """Full mean taken one dimension at a time, last dimension first, each a float32 sum
-    divided by that dimension's size."""
-    z = z.astype(F32)
-    for axis in range(z.ndim - 1, -1, -1):
-        z = (z.sum(axis=axis, dtype=F32) / F32(z.shape[axis])).astype(F32)
-    return z
+def _inverse_variance(depth, mean=scalar_mean, zero_variance_error=True):
+    """`1 / mean((depth / mu - 1)^2)`, `mu = mean(depth)`, each `mean` (default: one dimension
+    at a time, last first) over all elements; a zero variance raises unless told not to."""
+    mu = mean(depth)
+    var = mean(((depth / mu) - F32(1.0)) ** 2)
+    if zero_variance_error and not var > 0:
+        raise ValueError("constant depth: the variance is 0 and the loss infinite")
+    return F32(F32(1.0) / var)
 
 
 def depth_variance_loss(inputs, params):
     """loss = 1 / mean((depth / mu - 1)^2), mu = mean(depth) over all elements; no eps, no
     Bessel correction (DML `loss_aggregator._calculate`). A zero variance is an error."""
-    depth = inputs["depth"].astype(F32)
-    mu = _mean_last_first(depth)
-    var = _mean_last_first(((depth / mu) - F32(1.0)) ** 2)
-    if not var > 0:
-        raise ValueError("constant depth: the variance is 0 and the loss infinite")
-    return {"loss": np.asarray(F32(1.0) / var, dtype=F32)}
+    return {"loss": np.asarray(_inverse_variance(inputs["depth"].astype(F32)), dtype=F32)}
 
 
 FUNCTIONS = {

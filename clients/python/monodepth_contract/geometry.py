@@ -3,7 +3,7 @@ sampling in float64, cast to float32)."""
 
 import numpy as np
 
-F32 = np.float32
+from monodepth_contract._common import F32
 
 
 def _rot(axisangle):
@@ -73,20 +73,24 @@ def backproject_depth(inputs, params):
     return {"cam_points": _backproject(inputs["depth"], inputs["inv_k"])}
 
 
+def _transform_points(transform, cam_points, motion=None):
+    """`(transform @ cam_points)[:, 0:3]` (+ motion [B,3,N]), a full 4x4 by 4xN matmul."""
+    points = np.matmul(transform.astype(F32), cam_points.astype(F32))[:, 0:3]
+    if motion is not None:
+        points = points + motion.astype(F32)
+    return points.astype(F32)
+
+
 def transform_points(inputs, params):
     """points = (transform @ cam_points)[:, 0:3] (+ motion), a full 4x4 by 4xN matmul."""
-    points = np.matmul(inputs["transform"].astype(F32), inputs["cam_points"].astype(F32))[:, 0:3]
-    if "motion" in inputs:
-        points = points + inputs["motion"].astype(F32)
-    return {"points": points.astype(F32)}
+    return {"points": _transform_points(inputs["transform"], inputs["cam_points"],
+                                        inputs.get("motion"))}
 
 
-def _project(cam_points, k, transform, height, width):
-    b = cam_points.shape[0]
-    if cam_points.shape[2] != height * width:
-        raise ValueError("the point count must equal height * width")
-    m = np.matmul(k.astype(F32), transform.astype(F32))[:, 0:3, :]
-    y = np.matmul(m, cam_points.astype(F32))
+def _to_grid(y, height, width):
+    """Camera-frame `Y` [B,3,H*W] (before the division by depth) -> (pix [B,H,W,2], z
+    [B,1,H,W]): `gx = (Y0/(Y2+1e-7)/(W-1) - 0.5)*2`, gy with Y1 and H-1, `z = Y2`."""
+    b = y.shape[0]
     den = y[:, 2] + F32(1e-7)
     x = y[:, 0] / den / F32(width - 1)
     yy = y[:, 1] / den / F32(height - 1)
@@ -97,6 +101,13 @@ def _project(cam_points, k, transform, height, width):
     return pix.astype(F32), z.astype(F32)
 
 
+def _project(cam_points, k, transform, height, width):
+    if cam_points.shape[2] != height * width:
+        raise ValueError("the point count must equal height * width")
+    m = np.matmul(k.astype(F32), transform.astype(F32))[:, 0:3, :]
+    return _to_grid(np.matmul(m, cam_points.astype(F32)), height, width)
+
+
 def project_3d(inputs, params):
     """Y = (k @ transform)[:, :3] @ cam_points; gx = (Y0/(Y2+1e-7)/(W-1) - 0.5)*2, gy with Y1
     and H-1; z = Y2 (monodepth2 `Project3D`). No mask, no clip."""
@@ -105,8 +116,10 @@ def project_3d(inputs, params):
     return {"pix_coords": pix, "z": z}
 
 
-def _grid_sample(image, grid, align_corners=True, padding="border"):
-    """Bilinear sampling in float64 of a float32 image at a normalised grid (x first)."""
+def _grid_sample(image, grid, align_corners=True, padding="border", pair_weights=True):
+    """Bilinear sampling in float64 of a float32 image at a normalised grid (x first). Each
+    corner reads `I * (wx * wy)`, or `(I * wx) * wy` without `pair_weights` (`row_loss`'s
+    float64 order)."""
     img = image.astype(np.float64)
     b, _, h, w = img.shape
     gx = grid[..., 0].astype(np.float64)
@@ -144,12 +157,11 @@ def _grid_sample(image, grid, align_corners=True, padding="border"):
 
     wx0, wy0 = (1.0 - fx)[:, None], (1.0 - fy)[:, None]
     wx1, wy1 = fx[:, None], fy[:, None]
-    out = (
-        read(y0, x0) * (wx0 * wy0)
-        + read(y1, x0) * (wx0 * wy1)
-        + read(y0, x1) * (wx1 * wy0)
-        + read(y1, x1) * (wx1 * wy1)
-    )
+    out = None
+    for yi, xi, wx, wy in ((y0, x0, wx0, wy0), (y1, x0, wx0, wy1), (y0, x1, wx1, wy0),
+                           (y1, x1, wx1, wy1)):
+        term = read(yi, xi) * (wx * wy) if pair_weights else read(yi, xi) * wx * wy
+        out = term if out is None else out + term
     return out.astype(F32)
 
 

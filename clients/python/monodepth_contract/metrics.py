@@ -2,7 +2,7 @@
 
 import numpy as np
 
-F32 = np.float32
+from monodepth_contract._common import F32
 
 # Garg crop fractions of monodepth2's eigen evaluation (rows, then columns).
 GARG_ROWS = (0.40810811, 0.99189189)

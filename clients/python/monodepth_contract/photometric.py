@@ -6,23 +6,7 @@ float32 before use, as the contract says.
 
 import numpy as np
 
-F32 = np.float32
-
-
-def _f32(x):
-    return np.asarray(x, dtype=F32)
-
-
-def _mean_last_first(z, axes):
-    """Mean over `axes`, one dimension at a time, the last axis first (float32)."""
-    for axis in sorted(axes, reverse=True):
-        z = np.mean(z, axis=axis, keepdims=True, dtype=F32)
-    return z
-
-
-def _scalar_mean(z):
-    """Mean over every element, one dimension at a time, last first; shape []."""
-    return _mean_last_first(z, range(z.ndim)).reshape(())
+from monodepth_contract._common import F32, channel_mean, f32, reduce_in_order, scalar_mean
 
 
 def _reflect_pad1(z):
@@ -47,7 +31,7 @@ def ssim_loss(inputs, params):
     """`out = clip((1 - n/d)/2, 0, 1)` per plane, with reflection pad 1, 3x3 box means,
     `n = (2 mu_xy + C1)(2 s_xy + C2)`, `d = ((mu_x2 + mu_y2) + C1)((s_x + s_y) + C2)`,
     C1 = 1e-4, C2 = 9e-4."""
-    return {"out": _ssim(_f32(inputs["x"]), _f32(inputs["y"]))}
+    return {"out": _ssim(f32(inputs["x"]), f32(inputs["y"]))}
 
 
 def _ssim(x, y):
@@ -68,24 +52,39 @@ def _ssim(x, y):
     return np.clip((F32(1.0) - n / d) / F32(2.0), F32(0.0), F32(1.0))
 
 
+def _mix_ssim_l1(ssim, l1, alpha):
+    """`ssim * f32(alpha) + l1 * f32(1 - alpha)`, `1 - alpha` in float64, rounded once."""
+    return ssim * f32(alpha) + l1 * f32(1.0 - float(alpha))
+
+
+def _photometric_error(pred, target, alpha=0.85, use_ssim=True):
+    """`photometric_error` of two float32 arrays."""
+    l1 = channel_mean(np.abs(target - pred))
+    if not use_ssim:
+        return l1
+    return _mix_ssim_l1(channel_mean(_ssim(pred, target)), l1, alpha)
+
+
 def photometric_error(inputs, params):
     """`out = f32(alpha) mean_c ssim_loss(pred, target) + f32(1 - alpha) mean_c |target - pred|`
     (`1 - alpha` in float64, rounded once); `out = l1` when `use_ssim` is false."""
-    pred = _f32(inputs["pred"])
-    target = _f32(inputs["target"])
-    alpha = float(params.get("alpha", 0.85))
-    use_ssim = bool(params.get("use_ssim", True))
-    l1 = np.mean(np.abs(target - pred), axis=1, keepdims=True, dtype=F32)
-    if not use_ssim:
-        return {"out": l1}
-    ssim = np.mean(_ssim(pred, target), axis=1, keepdims=True, dtype=F32)
-    return {"out": ssim * F32(alpha) + l1 * F32(1.0 - alpha)}
+    out = _photometric_error(
+        f32(inputs["pred"]),
+        f32(inputs["target"]),
+        alpha=float(params.get("alpha", 0.85)),
+        use_ssim=bool(params.get("use_ssim", True)),
+    )
+    return {"out": out}
+
+
+def _brightness_affine(image, a, b):
+    """`image * a + b` (product rounded, then b added)."""
+    return image * a + b
 
 
 def brightness_affine(inputs, params):
     """`out = image * a + b`, broadcast per batch element (product rounded, then b added)."""
-    image = _f32(inputs["image"])
-    return {"out": image * _f32(inputs["a"]) + _f32(inputs["b"])}
+    return {"out": _brightness_affine(f32(inputs["image"]), f32(inputs["a"]), f32(inputs["b"]))}
 
 
 def _weighted_ssim(x, y, weight, c2, eps):
@@ -114,18 +113,14 @@ def weighted_ssim(inputs, params):
     c2 = F32(params.get("c2", 9e-6))
     eps = F32(params.get("weight_epsilon", 0.01))
     out, avg_weight = _weighted_ssim(
-        _f32(inputs["x"]), _f32(inputs["y"]), _f32(inputs["weight"]), c2, eps
+        f32(inputs["x"]), f32(inputs["y"]), f32(inputs["weight"]), c2, eps
     )
     return {"out": out, "avg_weight": avg_weight}
 
 
-def depth_error_weight(inputs, params):
-    """Per batch element: `d2 = (sampled - warped)^2`, `closer = valid (warped < sampled)`,
-    `M2 = sum(d2 closer)/(sum(closer) + 1) + 1e-4` (sums over W then H),
-    `weight = M2/(d2 + M2) * valid`."""
-    warped = _f32(inputs["warped_depth"])
-    sampled = _f32(inputs["sampled_depth"])
-    valid = _f32(inputs["valid"])
+def _depth_error_weight(warped, sampled, valid, joint_hw_sum=False):
+    """`depth_error_weight` of float32 arrays. The sums run over W then H, as the contract
+    says; `joint_hw_sum` takes them as one reduction over (H, W) instead (`row_loss`'s)."""
     delta = sampled - warped
     d2 = delta * delta
     closer = valid * (warped < sampled).astype(F32)
@@ -133,35 +128,49 @@ def depth_error_weight(inputs, params):
     d2_closer = np.where(closer != 0, d2 * closer, F32(0.0))
 
     def sum_hw(z):
-        return np.sum(np.sum(z, axis=3, keepdims=True, dtype=F32), axis=2, keepdims=True,
-                      dtype=F32)
+        if joint_hw_sum:
+            return np.sum(z, axis=(2, 3), keepdims=True, dtype=F32)
+        return reduce_in_order(z, (3, 2), op=np.sum)
 
     m2 = sum_hw(d2_closer) / (sum_hw(closer) + F32(1.0)) + F32(1e-4)
     weight = m2 / (d2 + m2)
-    weight = np.where(valid != 0, weight * valid, F32(0.0)).astype(F32)
+    return np.where(valid != 0, weight * valid, F32(0.0)).astype(F32)
+
+
+def depth_error_weight(inputs, params):
+    """Per batch element: `d2 = (sampled - warped)^2`, `closer = valid (warped < sampled)`,
+    `M2 = sum(d2 closer)/(sum(closer) + 1) + 1e-4` (sums over W then H),
+    `weight = M2/(d2 + M2) * valid`."""
+    weight = _depth_error_weight(
+        f32(inputs["warped_depth"]), f32(inputs["sampled_depth"]), f32(inputs["valid"])
+    )
     return {"weight": weight}
+
+
+def _mean_normalize(disp):
+    """`disp / (m + 1e-7)`, m the mean over H, then over W, per batch element."""
+    return disp / (reduce_in_order(disp, (2, 3)) + F32(1e-7))
 
 
 def mean_normalize(inputs, params):
     """`out = disp / (m + 1e-7)`, m the mean over H, then over W, per batch element."""
-    disp = _f32(inputs["disp"])
-    m = np.mean(np.mean(disp, axis=2, keepdims=True, dtype=F32), axis=3, keepdims=True,
-                dtype=F32)
-    return {"out": disp / (m + F32(1e-7))}
+    return {"out": _mean_normalize(f32(inputs["disp"]))}
+
+
+def _edge_aware_smoothness(disp, image, mean=scalar_mean):
+    """`mean(|d_x disp| exp(-mean_c |d_x image|)) + mean(|d_y disp| exp(-mean_c |d_y image|))`,
+    each `mean` (default: one dimension at a time, last first) over its own count."""
+    dxd = np.abs(disp[:, :, :, :-1] - disp[:, :, :, 1:])
+    dyd = np.abs(disp[:, :, :-1, :] - disp[:, :, 1:, :])
+    gx = channel_mean(np.abs(image[:, :, :, :-1] - image[:, :, :, 1:]))
+    gy = channel_mean(np.abs(image[:, :, :-1, :] - image[:, :, 1:, :]))
+    return mean(dxd * np.exp(-gx)) + mean(dyd * np.exp(-gy))
 
 
 def edge_aware_smoothness(inputs, params):
     """`loss = mean(|d_x disp| exp(-mean_c |d_x image|)) + mean(|d_y disp| exp(-mean_c
     |d_y image|))`, forward differences on the valid region, each mean over its own count."""
-    disp = _f32(inputs["disp"])
-    image = _f32(inputs["image"])
-    dxd = np.abs(disp[:, :, :, :-1] - disp[:, :, :, 1:])
-    dyd = np.abs(disp[:, :, :-1, :] - disp[:, :, 1:, :])
-    gx = np.mean(np.abs(image[:, :, :, :-1] - image[:, :, :, 1:]), axis=1, keepdims=True,
-                 dtype=F32)
-    gy = np.mean(np.abs(image[:, :, :-1, :] - image[:, :, 1:, :]), axis=1, keepdims=True,
-                 dtype=F32)
-    loss = _scalar_mean(dxd * np.exp(-gx)) + _scalar_mean(dyd * np.exp(-gy))
+    loss = _edge_aware_smoothness(f32(inputs["disp"]), f32(inputs["image"]))
     return {"loss": loss.astype(F32)}
 
 
