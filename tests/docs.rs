@@ -397,3 +397,19 @@ fn the_checks_report_what_they_check() {
     assert!(problems[0].contains("no file docs/missing.md"), "{problems:?}");
     assert!(problems[1].contains("no heading #nowhere"), "{problems:?}");
 }
+
+/// Every figure under docs/ is shown by a page: a PNG that nothing links is a leftover of an
+/// older record (report writes only the figures its sections link).
+#[test]
+fn every_png_under_docs_is_linked_from_a_page() {
+    let pages: Vec<String> = documents().into_iter().map(|(_, text)| text).collect();
+    let unlinked: Vec<String> = std::fs::read_dir(repo_root().join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".png"))
+        .filter(|name| !pages.iter().any(|page| page.contains(&format!("{name})"))))
+        .map(|name| format!("docs/{name} is linked from no page"))
+        .collect();
+    assert_none(unlinked, "figures nothing shows");
+}
+
