@@ -412,4 +412,3 @@ fn every_png_under_docs_is_linked_from_a_page() {
         .collect();
     assert_none(unlinked, "figures nothing shows");
 }
-

@@ -1,6 +1,6 @@
 //! Loss curves of a table's rows: one small panel per row (the total loss at each step, on
 //! the row's own y scale), in table order, so a diverging, flat or still-falling run shows
-//! at a glance.
+//! at a glance; and learning curves, one large panel per run, with the budget marked.
 
 use plotters::prelude::*;
 
@@ -33,11 +33,21 @@ impl Layout {
     }
 }
 
+/// What a figure's axes say, and an optional step marked on every panel with a dashed line
+/// and its label (the registered budget on a learning curve).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axes {
+    /// The y axis's quantity (the x axis is the training step).
+    pub y: String,
+    /// A step to mark, with its label; drawn on a panel whose curve reaches it.
+    pub mark: Option<(u64, String)>,
+}
+
 /// The figure as PNG bytes; `None` when no row has a curve.
 ///
 /// # Errors
 /// Drawing or PNG encoding.
-pub fn figure(curves: &[Curve], title: &str) -> Result<Option<Vec<u8>>> {
+pub fn figure(curves: &[Curve], title: &str, axes: &Axes) -> Result<Option<Vec<u8>>> {
     if curves.iter().all(|(_, c)| c.is_empty()) {
         return Ok(None);
     }
@@ -67,8 +77,8 @@ pub fn figure(curves: &[Curve], title: &str) -> Result<Option<Vec<u8>>> {
             let mut chart = ChartBuilder::on(panel)
                 .caption(id, (FONT, layout.caption))
                 .margin(4)
-                .x_label_area_size(layout.label + 8)
-                .y_label_area_size(layout.label * 4 + 4)
+                .x_label_area_size(2 * layout.label + 10)
+                .y_label_area_size(layout.label * 5 + 8)
                 .build_cartesian_2d(0u64..last, (lo - pad)..(hi + pad))?;
             chart
                 .configure_mesh()
@@ -76,9 +86,26 @@ pub fn figure(curves: &[Curve], title: &str) -> Result<Option<Vec<u8>>> {
                 .light_line_style(TRANSPARENT)
                 .y_labels(4)
                 .y_label_formatter(&|v| format!("{v:.3}"))
+                .x_desc("training step")
+                .y_desc(axes.y.as_str())
                 .label_style((FONT, layout.label))
+                .axis_desc_style((FONT, layout.label))
                 .draw()?;
             chart.draw_series(LineSeries::new(curve.iter().copied(), OURS.stroke_width(1)))?;
+            if let Some((step, label)) = axes.mark.as_ref().filter(|(step, _)| *step <= last) {
+                let marker = BLACK.mix(0.5).stroke_width(1);
+                chart.draw_series(DashedLineSeries::new(
+                    [(*step, lo - pad), (*step, hi + pad)],
+                    4,
+                    4,
+                    marker,
+                ))?;
+                chart.draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (*step, hi + pad * 0.2),
+                    (FONT, layout.label).into_font(),
+                )))?;
+            }
         }
         Ok::<(), DrawingAreaErrorKind<_>>(())
     })?;

@@ -76,8 +76,9 @@ impl FigureKind {
                 crate::plots::loss_curves::figure(
                     &section.loss_curves[table - 2],
                     &format!(
-                        "Table {table} rows, runs `{group}`: total loss (y) per training step (x), each panel on its own y scale"
+                        "Table {table} rows, records results/{group}/: total loss per training step, each panel on its own y scale"
                     ),
+                    &crate::plots::loss_curves::Axes { y: "total loss".to_string(), mark: None },
                 )
             }
             FigureKind::Ablations => crate::plots::ablations::figure(
@@ -92,11 +93,17 @@ impl FigureKind {
                         (row.clone(), points.iter().map(|p| (p.step, p.abs_rel as f64)).collect())
                     })
                     .collect();
+                let budget = crate::results::preregistration::Preregistration::committed().steps;
                 crate::plots::loss_curves::figure(
                     &curves,
                     &format!(
-                        "Learning curves, runs `{group}`: validation abs_rel (y) per training step (x), each panel on its own y scale"
+                        "Learning curves, records results/{group}/: validation abs_rel per training step, each panel on its own y scale"
                     ),
+                    &crate::plots::loss_curves::Axes {
+                        y: "validation abs_rel".to_string(),
+                        mark: budget
+                            .map(|steps| (steps, format!("registered budget, {steps} steps"))),
+                    },
                 )
             }
             FigureKind::Forest => {

@@ -14,23 +14,48 @@ fn dimensions(png: &[u8]) -> (u32, u32) {
     (image.width(), image.height())
 }
 
+fn axes() -> loss_curves::Axes {
+    loss_curves::Axes { y: "loss".to_string(), mark: None }
+}
+
+#[test]
+fn a_marked_step_is_drawn_only_where_a_curve_reaches_it() {
+    let curves = vec![("A".to_string(), vec![(0, 0.3), (10, 0.2), (20, 0.25)])];
+    let mark = |step: u64| loss_curves::Axes {
+        y: "abs_rel".to_string(),
+        mark: Some((step, "budget".to_string())),
+    };
+    let plain = loss_curves::figure(&curves, "t", &axes()).unwrap().unwrap();
+    let marked = loss_curves::figure(&curves, "t", &mark(10)).unwrap().unwrap();
+    let beyond = loss_curves::figure(&curves, "t", &mark(30)).unwrap().unwrap();
+    assert_ne!(plain, marked, "a step the curve reaches is marked");
+    let unmarked = loss_curves::figure(
+        &curves,
+        "t",
+        &loss_curves::Axes { y: "abs_rel".to_string(), mark: None },
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!(beyond, unmarked, "a step beyond the curve is not drawn");
+}
+
 #[test]
 fn a_loss_curve_figure_is_the_same_bytes_for_the_same_curves_and_changes_with_them() {
     let curves =
         vec![("A".to_string(), vec![(0, 0.3), (1, 0.2), (2, 0.25)]), ("B".to_string(), Vec::new())];
-    let first = loss_curves::figure(&curves, "t").unwrap().unwrap();
-    assert_eq!(first, loss_curves::figure(&curves, "t").unwrap().unwrap());
+    let first = loss_curves::figure(&curves, "t", &axes()).unwrap().unwrap();
+    assert_eq!(first, loss_curves::figure(&curves, "t", &axes()).unwrap().unwrap());
     assert_eq!(dimensions(&first), (1040, 380), "two large panels of 520x340 and a title");
     let three = [curves.clone(), vec![("C".to_string(), vec![(0, 0.1)])]].concat();
-    let table = loss_curves::figure(&three, "t").unwrap().unwrap();
+    let table = loss_curves::figure(&three, "t", &axes()).unwrap().unwrap();
     assert_eq!(dimensions(&table), (1200, 190), "a table's rows: 6 panels of 200x150 to a row");
-    let one = loss_curves::figure(&curves[..1], "t").unwrap().unwrap();
+    let one = loss_curves::figure(&curves[..1], "t", &axes()).unwrap().unwrap();
     assert_eq!(dimensions(&one), (1000, 380), "one panel as wide as the title needs");
     let mut other = curves.clone();
     other[0].1[1].1 = 0.1;
-    assert_ne!(first, loss_curves::figure(&other, "t").unwrap().unwrap());
+    assert_ne!(first, loss_curves::figure(&other, "t", &axes()).unwrap().unwrap());
     let none = vec![("A".to_string(), Vec::new())];
-    assert!(loss_curves::figure(&none, "t").unwrap().is_none(), "no curve: no figure");
+    assert!(loss_curves::figure(&none, "t", &axes()).unwrap().is_none(), "no curve: no figure");
 }
 
 #[test]
