@@ -412,3 +412,66 @@ fn every_png_under_docs_is_linked_from_a_page() {
         .collect();
     assert_none(unlinked, "figures nothing shows");
 }
+
+/// The Findings of REPRODUCING.md as its bullets: each entry from a line starting `- ` to the
+/// next bullet, blank line or heading.
+fn findings_bullets(text: &str) -> Vec<String> {
+    let start = text.find("## Findings (mini profile)").expect("a Findings section");
+    let section = &text[start..];
+    let end = section[3..].find("\n## ").map_or(section.len(), |i| i + 3);
+    let mut bullets: Vec<String> = Vec::new();
+    let mut open = false;
+    for line in section[..end].lines() {
+        if let Some(rest) = line.strip_prefix("- ") {
+            bullets.push(rest.to_string());
+            open = true;
+        } else if line.trim().is_empty() || line.starts_with('#') {
+            open = false;
+        } else if open && let Some(last) = bullets.last_mut() {
+            last.push(' ');
+            last.push_str(line.trim());
+        }
+    }
+    bullets
+}
+
+/// REPRODUCING.md's Findings stay readable: every entry at most 150 words, no Rust names,
+/// and every run group it names in backticks is a folder of committed records (so it speaks
+/// of records that exist, not of configurations that are gone).
+#[test]
+fn the_findings_are_short_entries_about_recorded_groups() {
+    let text = read("REPRODUCING.md");
+    let bullets = findings_bullets(&text);
+    assert!(bullets.len() >= 5, "{} bullets", bullets.len());
+    let mut problems = Vec::new();
+    for (i, bullet) in bullets.iter().enumerate() {
+        let words = bullet.split_whitespace().count();
+        if words > 150 {
+            problems.push(format!("finding {} has {words} words (at most 150)", i + 1));
+        }
+        for name in ["Inconclusive", "EffectBeyondMargin", "SameDirection", "Unresolved"] {
+            if bullet.contains(name) {
+                problems.push(format!("finding {} prints the Rust name {name}", i + 1));
+            }
+        }
+        for group in bullet.split('`').skip(1).step_by(2) {
+            let looks_like_group = group.starts_with("mini") || group.starts_with("smoke");
+            if looks_like_group
+                && !group.contains('/')
+                && !repo_root().join("results").join(group).is_dir()
+            {
+                problems.push(format!(
+                    "finding {} names the group `{group}`, which has no records",
+                    i + 1
+                ));
+            }
+        }
+    }
+    assert_none(problems, "findings");
+}
+
+#[test]
+fn the_findings_reader_splits_bullets() {
+    let text = "## Findings (mini profile)\nintro\n\n- **a** one\n  two\n- b\n\nafter\n## Results\n- not\n";
+    assert_eq!(findings_bullets(text), vec!["**a** one two".to_string(), "b".to_string()]);
+}
