@@ -140,6 +140,19 @@ pub fn valid_pairs(mask: &[bool], gt: &[f32], disp: &[f32]) -> (Vec<f32>, Vec<f3
 /// # Errors
 /// The map's rank, or no valid pixel, naming `name`.
 pub fn check_ground_truth(gt_depth: &HostTensor, config: &EvalConfig, name: &str) -> Result<()> {
+    evaluation_mask(gt_depth, config, name).map(|_| ())
+}
+
+/// The ground truth's shape and its mask of evaluated pixels ([`metrics::eval_mask`] with
+/// `config`'s crop and depth range).
+///
+/// # Errors
+/// A map that is not rank 2, or one with no valid pixel, naming `name`.
+fn evaluation_mask(
+    gt_depth: &HostTensor,
+    config: &EvalConfig,
+    name: &str,
+) -> Result<([usize; 2], Vec<bool>)> {
     let [gt_h, gt_w] = rank2(gt_depth, name, "ground-truth depth")?;
     let mask = metrics::eval_mask(
         &gt_depth.data,
@@ -149,17 +162,16 @@ pub fn check_ground_truth(gt_depth: &HostTensor, config: &EvalConfig, name: &str
         config.min_depth,
         config.max_depth,
     );
-    if mask.iter().any(|&valid| valid) {
-        Ok(())
-    } else {
-        Err(Error::invalid(
+    if !mask.iter().any(|&valid| valid) {
+        return Err(Error::invalid(
             name,
             format!(
                 "the ground truth has no valid pixel inside the evaluation crop (depth between {} and {} m): the scan is empty, all NaN or outside the image",
                 config.min_depth, config.max_depth
             ),
-        ))
+        ));
     }
+    Ok(([gt_h, gt_w], mask))
 }
 
 /// Evaluates one image: predicted disparity (any size) against ground-truth depth.
@@ -174,23 +186,9 @@ pub fn evaluate_image(
     name: &str,
 ) -> Result<ImageResult> {
     let [pred_h, pred_w] = rank2(pred_disp, name, "predicted disparity")?;
-    let [gt_h, gt_w] = rank2(gt_depth, name, "ground-truth depth")?;
+    let ([gt_h, gt_w], mask) = evaluation_mask(gt_depth, config, name)?;
     let disp = resize_bilinear(&pred_disp.data, (pred_h, pred_w), (gt_h, gt_w));
-    let mask = metrics::eval_mask(
-        &gt_depth.data,
-        gt_h,
-        gt_w,
-        config.crop,
-        config.min_depth,
-        config.max_depth,
-    );
     let (gt, pred) = valid_pairs(&mask, &gt_depth.data, &disp);
-    if gt.is_empty() {
-        return Err(Error::invalid(
-            name,
-            "the ground truth has no valid pixel inside the evaluation crop",
-        ));
-    }
     let non_finite = pred.iter().filter(|d| !d.is_finite()).count();
     if non_finite > 0 {
         return Err(Error::invalid(

@@ -305,14 +305,7 @@ impl KittiDataset {
         for entry in &self.entries {
             let size = self.stored_size(entry)?;
             for &offset in self.options.frames.offsets() {
-                let frame = (entry.frame as i64 + offset) as u32;
-                let path = layout::image_path(
-                    &self.root,
-                    &entry.folder,
-                    frame,
-                    entry.side,
-                    self.options.images,
-                );
+                let path = self.frame_path(entry, offset);
                 if seen.insert(path.clone()) {
                     files.push((path, size));
                 }
@@ -374,6 +367,13 @@ impl KittiDataset {
         &self.calibrations[date_of(&entry.folder)]
     }
 
+    /// The image file of the frame `offset` away from `entry`'s target (its neighbours exist:
+    /// [`KittiDataset::open`] checked them).
+    fn frame_path(&self, entry: &SplitEntry, offset: i64) -> PathBuf {
+        let frame = (entry.frame as i64 + offset) as u32;
+        layout::image_path(&self.root, &entry.folder, frame, entry.side, self.options.images)
+    }
+
     /// Expected stored image size of a sample's frames.
     fn stored_size(&self, entry: &SplitEntry) -> Result<(u32, u32)> {
         let (w, h) = self.calibration(entry).image_size(entry.side.camera())?;
@@ -391,14 +391,7 @@ impl KittiDataset {
         let mut color = Vec::new();
         let mut color_aug = Vec::new();
         for &offset in self.options.frames.offsets() {
-            let frame = (entry.frame as i64 + offset) as u32;
-            let path = layout::image_path(
-                &self.root,
-                &entry.folder,
-                frame,
-                entry.side,
-                self.options.images,
-            );
+            let path = self.frame_path(entry, offset);
             let image = resize(&load_rgb(&path, size)?, self.options.width, self.options.height);
             let image = if augmentation.flip { image.flipped() } else { image };
             color_aug.push(match &augmentation.jitter {

@@ -97,8 +97,8 @@ impl RunDir {
         match expected {
             Expected::Config(config) => Ok(same(&stored, config)),
             Expected::Resolved => match self.kind() {
-                RunKind::Row if stored.row != self.name() => Err(crate::error::Error::invalid(
-                    format!("{} (a corrupt record file)", path.display()),
+                RunKind::Row if stored.row != self.name() => Err(crate::record::verify::corrupt(
+                    &path,
                     format!(
                         "row: expected the folder's row ({}), found {}",
                         self.name(),

@@ -152,6 +152,6 @@ impl RunDir {
 }
 
 /// An [`Error::Invalid`] calling the record file `path` corrupt.
-fn corrupt(path: impl AsRef<std::path::Path>, message: String) -> Error {
+pub(crate) fn corrupt(path: impl AsRef<std::path::Path>, message: String) -> Error {
     Error::invalid(format!("{} (a corrupt record file)", path.as_ref().display()), message)
 }

@@ -123,7 +123,6 @@ fn sync(run: &Path, record: &Path) -> Result<RecordChange> {
 /// # Errors
 /// Unreadable run files or an unwritable record.
 pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<RecordChange>> {
-    let mut changes = Vec::new();
     let mut folders = Vec::new();
     for dir in sorted_subdirs(&runs.join(group))? {
         if dir.file_name().is_some_and(|n| n == RunDir::WARMUPS) {
@@ -134,9 +133,13 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
             folders.push((dir, results.join(group), false));
         }
     }
-    // Every run to be recorded is verified before any record is written: a corrupt run
-    // refuses the whole report and leaves results/ as it was.
-    let mut to_sync = Vec::new();
+    // What each folder gets, decided (and every run to record verified) before any record is
+    // written: a corrupt run refuses the whole report and leaves results/ as it was.
+    enum Step {
+        Decided(RecordChange),
+        Sync(PathBuf, PathBuf),
+    }
+    let mut plan = Vec::new();
     for (dir, parent, warmup) in folders {
         let run = RunDir::new(&dir);
         // A run still training is recorded for its learning curve (it has no outcome yet).
@@ -144,22 +147,23 @@ pub fn record_runs(runs: &Path, results: &Path, group: &str) -> Result<Vec<Recor
             continue;
         }
         let record = parent.join(dir.file_name().expect("a folder"));
-        if let Some((row, run)) = shared_run(&dir).filter(|_| !warmup) {
-            changes.push(RecordChange::SharedRun(dir, row, run));
+        plan.push(if let Some((row, run)) = shared_run(&dir).filter(|_| !warmup) {
+            Step::Decided(RecordChange::SharedRun(dir, row, run))
         } else if !warmup && !run.holds(Expected::Resolved)? {
-            changes.push(RecordChange::Stale(dir));
+            Step::Decided(RecordChange::Stale(dir))
         } else if let Some((was, now)) = other_cpu(&dir, &record) {
-            changes.push(RecordChange::OtherCpu(dir, record, was, now));
+            Step::Decided(RecordChange::OtherCpu(dir, record, was, now))
         } else {
             run.verify()?;
-            to_sync.push((changes.len(), dir, record));
-            changes.push(RecordChange::Same(PathBuf::new()));
-        }
+            Step::Sync(dir, record)
+        });
     }
-    for (index, dir, record) in to_sync {
-        changes[index] = sync(&dir, &record)?;
-    }
-    Ok(changes)
+    plan.into_iter()
+        .map(|step| match step {
+            Step::Decided(change) => Ok(change),
+            Step::Sync(dir, record) => sync(&dir, &record),
+        })
+        .collect()
 }
 
 impl std::fmt::Display for RecordChange {

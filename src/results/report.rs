@@ -18,6 +18,7 @@ use crate::results::figures::FigureKind;
 use crate::results::preregistration::{Preregistration, decide_registered};
 use crate::results::records::{RecordChange, record_runs};
 use crate::results::rows::collect;
+use crate::results::section::finished_rows_shown;
 pub use crate::results::section::{Figure, begin_marker, end_marker, render};
 use crate::results::section::{Registered, Section, loss_curves};
 use crate::results::truth;
@@ -328,14 +329,7 @@ fn check_results_dir(results: &Path, recording: bool) -> Result<()> {
 /// [`Error::Invalid`] naming `--out` and the group.
 fn refuse_emptied_section(section: &Section, text: &str, out: &Path, force: bool) -> Result<()> {
     let shows_rows = section.results.iter().any(|r| r.run.is_some() || r.diverged.is_some());
-    // The section's own count line, as render writes it: "Runs `<group>`: N of M rows finished".
-    let count = format!("Runs `{}`: ", section.group);
-    let had_rows = text.find(&begin_marker(&section.group)).is_some_and(|start| {
-        text[start..].find(&count).is_some_and(|at| {
-            let rest = &text[start + at + count.len()..];
-            rest.split(' ').next().and_then(|n| n.parse::<usize>().ok()).is_some_and(|n| n > 0)
-        })
-    });
+    let had_rows = finished_rows_shown(text, &section.group).is_some_and(|n| n > 0);
     if shows_rows || !had_rows || force {
         return Ok(());
     }

@@ -17,6 +17,21 @@ pub fn begin_marker(group: &str) -> String {
     format!("<!-- results:begin {group} (written by `monodepth-repro report`; do not edit) -->")
 }
 
+/// How the rows table's count line of `group`'s section starts, before the number of
+/// finished rows.
+fn count_line_start(group: &str) -> String {
+    format!("Runs `{group}`: ")
+}
+
+/// The number of finished rows the section of `group` in `text` shows (its count line, as
+/// [`render`] writes it); `None` when `text` has no such section.
+pub fn finished_rows_shown(text: &str, group: &str) -> Option<usize> {
+    let section = &text[text.find(&begin_marker(group))?..];
+    let start = count_line_start(group);
+    let rest = &section[section.find(&start)? + start.len()..];
+    rest.split(' ').next()?.parse().ok()
+}
+
 /// The last line of the generated section of `group`.
 pub fn end_marker(group: &str) -> String {
     format!("<!-- results:end {group} -->")
@@ -180,11 +195,11 @@ pub fn render_rows(results: &[RowResult], group: &str) -> String {
         n => format!(" ({n} more have a run of an older configuration, not shown)"),
     };
     out.push_str(&format!(
-        "Runs `{}`: {finished} of {} rows finished{stale}. Each row: the paper's metrics (P) and ours \
+        "{}{finished} of {} rows finished{stale}. Each row: the paper's metrics (P) and ours \
          (O; `O, constant depth`: our metrics equal the baseline's, the row's depth is \
          constant); `const` is the constant-depth baseline on the same test images; checksums are the \
          first 12 hex digits of sha256 (full values in `results/{}/<row>/checksums.json`).\n\n",
-        group,
+        count_line_start(group),
         results.len(),
         group
     ));

@@ -3,44 +3,24 @@
 //! run exactly as it was (on ac17b3b the finished run was removed first, leaving only
 //! `config.json`).
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-
-use crate::hostile::{assert_exit, text};
-use crate::train::kitti_recipe::{TREE_DRIVE, reproduce, reproduce_with, tree};
-
-/// Every file under `dir` with its bytes.
-fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(folder) = stack.pop() {
-        for entry in std::fs::read_dir(&folder).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                files.insert(path.clone(), std::fs::read(&path).unwrap());
-            }
-        }
-    }
-    files
-}
+use crate::hostile::{assert_exit, files_with_bytes, text};
+use crate::train::kitti_recipe::{DRIVE, reproduce, reproduce_with, tree};
 
 #[test]
 fn a_forced_run_refused_on_a_bad_frame_or_float16_weights_keeps_the_finished_run() {
     let tree = tree();
     assert_exit(&reproduce(&tree, &tree.weights, "jpg"), 0);
     let group = tree.runs.join("full-1steps-128x64-b2-pretrained");
-    let before = snapshot(&group);
-    assert!(before.keys().any(|p| p.ends_with("M3/checksums.json")));
+    let before = files_with_bytes(&group);
+    assert!(before.iter().any(|(p, _)| p.ends_with("M3/checksums.json")));
 
-    let frame = tree.root.join(TREE_DRIVE).join("image_02/data/0000000003.jpg");
+    let frame = tree.root.join(DRIVE).join("image_02/data/0000000003.jpg");
     let original = std::fs::read(&frame).unwrap();
     std::fs::write(&frame, &original[..original.len() / 3]).unwrap();
     let output = reproduce_with(&tree, &tree.weights, "jpg", &["--force"]);
     assert_exit(&output, 2);
     assert!(text(&output).contains("cut short"), "{}", text(&output));
-    assert_eq!(snapshot(&group), before, "the refused --force changed the finished run");
+    assert_eq!(files_with_bytes(&group), before, "the refused --force changed the finished run");
     std::fs::write(&frame, original).unwrap();
 
     let half = tree.root.with_file_name("half.safetensors");
@@ -58,7 +38,7 @@ fn a_forced_run_refused_on_a_bad_frame_or_float16_weights_keeps_the_finished_run
     let output = reproduce_with(&tree, &tree.weights, "jpg", &["--force"]);
     assert_exit(&output, 2);
     assert!(text(&output).contains("expected float32"), "{}", text(&output));
-    assert_eq!(snapshot(&group), before, "the refused --force changed the finished run");
+    assert_eq!(files_with_bytes(&group), before, "the refused --force changed the finished run");
     std::fs::rename(&kept, &tree.weights).unwrap();
 }
 

@@ -113,24 +113,6 @@ fn recorded_run() -> &'static Path {
     .path()
 }
 
-/// Every file under `dir` with its bytes.
-fn tree_bytes(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(folder) = stack.pop() {
-        for entry in std::fs::read_dir(&folder).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                files.push((path.clone(), std::fs::read(&path).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
-}
-
 fn fixture(path: &str) -> (PathBuf, Vec<u8>) {
     let path = crate::common::repo_root().join(path);
     let bytes = std::fs::read(&path).unwrap();
@@ -227,16 +209,16 @@ proptest! {
             }
         }
         record_runs(&runs, &results, "smoke").unwrap();
-        let before = (tree_bytes(&runs), tree_bytes(&results));
+        let before = (crate::hostile::files_with_bytes(&runs), crate::hostile::files_with_bytes(&results));
         let path = run.join(file);
         let mutated = apply(&std::fs::read(&path).unwrap(), &edits);
         std::fs::write(&path, &mutated).unwrap();
-        let runs_after_edit = tree_bytes(&runs);
+        let runs_after_edit = crate::hostile::files_with_bytes(&runs);
         if let Err(error) = record_runs(&runs, &results, "smoke") {
             let message = error.to_string();
             prop_assert!(message.contains(&run.display().to_string()), "{message} names no file of {}", run.display());
-            prop_assert!(tree_bytes(&results) == before.1, "a refusal changed results/: {message}");
-            prop_assert!(tree_bytes(&runs) == runs_after_edit, "a refusal changed runs/: {message}");
+            prop_assert!(crate::hostile::files_with_bytes(&results) == before.1, "a refusal changed results/: {message}");
+            prop_assert!(crate::hostile::files_with_bytes(&runs) == runs_after_edit, "a refusal changed runs/: {message}");
         }
     }
 }

@@ -11,7 +11,7 @@ use monodepth_repro::train::TrainProfile;
 use monodepth_repro::train::config::DEFAULT_RUN_SEED;
 use monodepth_repro::train::run::Checkpoints;
 
-use crate::hostile::{assert_exit, run_in, text};
+use crate::hostile::{assert_exit, files_with_bytes, run_in, text};
 
 /// A finished smoke R0 run in `<dir>/runs` recorded into `<dir>/results` by a first report
 /// into `<dir>/R.md`.
@@ -43,20 +43,9 @@ fn report(dir: &Path, extra: &[&str]) -> std::process::Output {
 
 /// Every file of report's outputs under `dir` (results/, figures/, R.md) with its bytes.
 fn outputs(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![dir.join("results"), dir.join("figures")];
-    while let Some(folder) = stack.pop() {
-        for entry in std::fs::read_dir(&folder).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                files.push((path.clone(), std::fs::read(&path).unwrap()));
-            }
-        }
-    }
+    let mut files = files_with_bytes(&dir.join("results"));
+    files.extend(files_with_bytes(&dir.join("figures")));
     files.push((dir.join("R.md"), std::fs::read(dir.join("R.md")).unwrap()));
-    files.sort();
     files
 }
 

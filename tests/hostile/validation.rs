@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::hostile::{assert_exit, text};
-use crate::train::kitti_recipe::{TREE_DRIVE, Tree, reproduce, tree};
+use crate::train::kitti_recipe::{DRIVE, Tree, reproduce, reproduce_args, tree};
 
 /// The run folder of the tree's M3 run.
 fn run_folder(tree: &Tree) -> PathBuf {
@@ -17,11 +17,11 @@ fn run_folder(tree: &Tree) -> PathBuf {
 }
 
 fn frame(tree: &Tree, f: u32) -> PathBuf {
-    tree.root.join(TREE_DRIVE).join(format!("image_02/data/{f:010}.jpg"))
+    tree.root.join(DRIVE).join(format!("image_02/data/{f:010}.jpg"))
 }
 
 fn scan(tree: &Tree, f: u32) -> PathBuf {
-    tree.root.join(TREE_DRIVE).join(format!("velodyne_points/data/{f:010}.bin"))
+    tree.root.join(DRIVE).join(format!("velodyne_points/data/{f:010}.bin"))
 }
 
 /// Runs the tree's M3 and checks that it was refused as bad input naming every one of
@@ -161,7 +161,7 @@ fn a_frame_that_is_a_directory_is_named_as_one_without_the_ext_hint() {
 
 /// The tree's M3 run with the value of each `(flag, value)` of `edits` replaced.
 fn reproduce_edited(tree: &Tree, edits: &[(&str, &str)]) -> std::process::Output {
-    let mut args = reproduce_args(tree);
+    let mut args = reproduce_args(tree, Some(&tree.weights), "jpg");
     for (flag, value) in edits {
         let at = args.iter().position(|a| a == flag).expect("a flag reproduce passes") + 1;
         args[at] = value.to_string();
@@ -184,34 +184,6 @@ fn a_validation_split_file_named_but_missing_is_refused() {
     assert_exit(&output, 2);
     assert!(text(&output).contains(&missing), "{}", text(&output));
     assert!(!run_folder(&tree).exists());
-}
-
-/// The arguments [`reproduce`] passes, for a test that edits one of them.
-fn reproduce_args(tree: &Tree) -> Vec<String> {
-    [
-        "reproduce",
-        "M3",
-        "--profile",
-        "full",
-        "--data",
-        tree.root.to_str().unwrap(),
-        "--split",
-        tree.splits.to_str().unwrap(),
-        "--ext",
-        "jpg",
-        "--encoder-weights",
-        tree.weights.to_str().unwrap(),
-        "--resolution",
-        "128x64",
-        "--batch-size",
-        "2",
-        "--steps",
-        "1",
-        "--runs",
-        tree.runs.to_str().unwrap(),
-    ]
-    .map(String::from)
-    .to_vec()
 }
 
 #[test]

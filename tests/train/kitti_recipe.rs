@@ -14,7 +14,7 @@ use sha2::{Digest, Sha256};
 use crate::common::state_dict::{torchvision_keys, write_safetensors};
 use crate::hostile::{assert_exit, run_in, text};
 
-const DRIVE: &str = "2011_09_26/2011_09_26_drive_0001_sync";
+pub(crate) const DRIVE: &str = "2011_09_26/2011_09_26_drive_0001_sync";
 const SIZE: (u32, u32) = (256, 80);
 const FRAMES: u32 = 6;
 
@@ -124,8 +124,6 @@ pub(crate) struct Tree {
     pub(crate) runs: PathBuf,
 }
 
-pub(crate) const TREE_DRIVE: &str = DRIVE;
-
 pub(crate) fn tree() -> Tree {
     let dir = tempfile::tempdir().unwrap();
     let (root, splits) = (dir.path().join("kitti_raw"), dir.path().join("monodepth2/splits"));
@@ -141,6 +139,24 @@ pub(crate) fn reproduce(tree: &Tree, weights: &Path, ext: &str) -> std::process:
     reproduce_with(tree, weights, ext, &[])
 }
 
+/// The arguments of [`reproduce`]: the tree's M3, full profile, 128x64, batch 2, one step,
+/// starting from `weights` (none: random encoders).
+pub(crate) fn reproduce_args(tree: &Tree, weights: Option<&Path>, ext: &str) -> Vec<String> {
+    let mut args: Vec<String> = ["reproduce", "M3", "--profile", "full"].map(String::from).into();
+    let mut option = |name: &str, value: &str| args.extend([name.to_string(), value.to_string()]);
+    option("--data", tree.root.to_str().unwrap());
+    option("--split", tree.splits.to_str().unwrap());
+    option("--ext", ext);
+    if let Some(weights) = weights {
+        option("--encoder-weights", weights.to_str().unwrap());
+    }
+    option("--resolution", "128x64");
+    option("--batch-size", "2");
+    option("--steps", "1");
+    option("--runs", tree.runs.to_str().unwrap());
+    args
+}
+
 /// [`reproduce`] with `extra` arguments appended.
 pub(crate) fn reproduce_with(
     tree: &Tree,
@@ -148,29 +164,8 @@ pub(crate) fn reproduce_with(
     ext: &str,
     extra: &[&str],
 ) -> std::process::Output {
-    let args = [
-        "reproduce",
-        "M3",
-        "--profile",
-        "full",
-        "--data",
-        tree.root.to_str().unwrap(),
-        "--split",
-        tree.splits.to_str().unwrap(),
-        "--ext",
-        ext,
-        "--encoder-weights",
-        weights.to_str().unwrap(),
-        "--resolution",
-        "128x64",
-        "--batch-size",
-        "2",
-        "--steps",
-        "1",
-        "--runs",
-        tree.runs.to_str().unwrap(),
-    ];
-    let args: Vec<&str> = args.iter().copied().chain(extra.iter().copied()).collect();
+    let args = reproduce_args(tree, Some(weights), ext);
+    let args: Vec<&str> = args.iter().map(String::as_str).chain(extra.iter().copied()).collect();
     run_in(&crate::common::repo_root(), &args)
 }
 
@@ -240,26 +235,8 @@ fn png_frames_asked_for_where_jpeg_ones_are_say_to_pass_ext_jpg() {
 #[test]
 fn the_full_profile_without_imagenet_weights_says_so_before_training() {
     let tree = tree();
-    let args = [
-        "reproduce",
-        "M3",
-        "--profile",
-        "full",
-        "--data",
-        tree.root.to_str().unwrap(),
-        "--split",
-        tree.splits.to_str().unwrap(),
-        "--ext",
-        "jpg",
-        "--resolution",
-        "128x64",
-        "--batch-size",
-        "2",
-        "--steps",
-        "1",
-        "--runs",
-        tree.runs.to_str().unwrap(),
-    ];
+    let args = reproduce_args(&tree, None, "jpg");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let output = run_in(&crate::common::repo_root(), &args);
     assert!(
         text(&output)
